@@ -337,16 +337,19 @@ def test_inspect_lists_ids_signals_counts(tmp_path: Path) -> None:
 def test_writer_clips_and_skips_nan_reported(tmp_path: Path) -> None:
     run = eha_run(n=20)
     data = run.data.copy()
-    data.loc[3, "p_a_pa"] = 1e9  # 10000 bar: beyond the 655.35 bar range of PortA
+    data.loc[3, "p_a_pa"] = 1e9  # 10000 bar: beyond the 655.34 bar range of PortA
     data.loc[5, "p_b_pa"] = np.nan
     from pumpfdi.run import Run
 
     lines = write_log(Run(data, {}), tmp_path / "c.blf")
     text = "\n".join(lines)
     assert "p_a_pa: 1 sample(s) clipped" in text
-    assert "p_b_pa: 1 NaN/inf sample(s)" in text
+    assert "p_b_pa: 1 NaN/inf sample(s) written as the signal's 'not available'" in text
     back = read_log(tmp_path / "c.blf", MAP, rate_hz=1000.0)
-    assert back["p_a_pa"][3] == pytest.approx(655.35e5)  # clipped to the DBC maximum
+    # clipped to the DBC maximum, 655.34 bar (raw 65534; raw 65535 is "NotAvailable")
+    assert back["p_a_pa"][3] == pytest.approx(655.34e5)
+    assert np.isnan(back["p_b_pa"][5])  # the NaN sample comes back as NaN, not as a value
+    assert np.isfinite(back["p_b_pa"][4]) and np.isfinite(back["p_b_pa"][6])
 
 
 def test_skipped_lines_reported_not_silent(tmp_path: Path) -> None:

@@ -370,25 +370,51 @@ def _check_missing(plan: _Plan, used: list[int], report: ReplayReport) -> None:
         if not files:
             why = f"no {e.source} file among the inputs"
         elif e.source == "can":
-            from pumpfdi.replay.can_io import CanDatabase, id_text
-
-            assert isinstance(database, CanDatabase)
-            try:
-                m = database.db.get_message_by_name(e.message)
-                m.get_signal_by_name(e.signal)
-            except KeyError:
-                why = f"{e.message}.{e.signal} is not in {database.path.name}"
-            else:
-                key = m.frame_id | ((1 << 31) if m.is_extended_frame else 0)
-                why = (
-                    f"no decodable frame of {m.name} ({id_text(key)}) carrying {e.signal} "
-                    f"in {', '.join(files)}"
-                )
+            why = _can_missing(e, database, files, report)
         else:
             why = f"no samples in {', '.join(files)}"
         if e.required:
             raise InputError(f"{cmap.label(i)}: {why}")
         report.missing.append(f"{cmap.label(i)}: {why}")
+
+
+def _can_missing(e: Any, database: Any, files: list[str], report: ReplayReport) -> str:
+    """Why a CAN entry got no sample, naming what the logs hold instead."""
+    from pumpfdi.replay.can_io import CanDatabase, id_text
+
+    assert isinstance(database, CanDatabase)
+    try:
+        m = database.db.get_message_by_name(e.message)
+        m.get_signal_by_name(e.signal)
+    except KeyError:
+        return f"{e.message}.{e.signal} is not in {database.path.name}"
+    key = id_text(m.frame_id | ((1 << 31) if m.is_extended_frame else 0))
+    seen: dict[str, int] = {}
+    errors = []
+    for f in report.files:
+        if f.kind != "can":
+            continue
+        for k, c in f.ids_seen.items():
+            seen[k] = seen.get(k, 0) + c
+        errors += [f"{k} x{c}" for k, c in f.decode_errors.items() if k.startswith(key + " ")]
+    where_ = ", ".join(files)
+    if errors:
+        return f"no decodable frame of {m.name} in {where_}: decode errors {'; '.join(errors)}"
+    if seen.get(key):
+        return (
+            f"{seen[key]} frame(s) of {m.name} ({key}) in {where_}, none carrying {e.signal} "
+            "(multiplexed away, or on another bus)"
+        )
+    top = sorted(seen.items(), key=lambda kv: -kv[1])[:8]
+    held = ", ".join(f"{k} x{c}" for k, c in top) or "no frames"
+    if e.frame_id is not None:
+        want = e.frame_id
+        near = sorted(seen, key=lambda k: abs(int(k[2:].rstrip("x"), 16) - want))[:5]
+        return (
+            f"no frame of {m.name} with frame_id 0x{want:X} in {where_} (nearest ids present: "
+            f"{', '.join(near) or 'none'})"
+        )
+    return f"no frame of {m.name} ({key}) in {where_}; the log holds {held}"
 
 
 def read_log(

@@ -161,7 +161,7 @@ def inspect_can(
             if s is None:
                 s = ids[key] = IdStats(key, t_first_s=t, t_last_s=t)
                 if helper is not None:
-                    m = helper._message(key)
+                    m = helper.message(key)
                     if m is not None:
                         s.name = m.name
                         decoder_msgs[key] = m

@@ -15,6 +15,7 @@ import numpy as np
 import numpy.typing as npt
 
 from pumpfdi.errors import ConfigError, PumpfdiError, where
+from pumpfdi.replay.can_batch import na_raw
 from pumpfdi.replay.can_io import load_database
 from pumpfdi.replay.inputs import one_line
 from pumpfdi.replay.maps import ChannelMap, load_map, shipped_dbc
@@ -31,7 +32,9 @@ class CanWriteReport:
     not_exported: list[str] = field(default_factory=list)
     clipped: dict[str, int] = field(default_factory=dict)
     nan_skipped: dict[str, int] = field(default_factory=dict)
+    nan_as_na: dict[str, int] = field(default_factory=dict)
     zero_filled: list[str] = field(default_factory=list)
+    na_filled: list[str] = field(default_factory=list)
 
     def lines(self) -> list[str]:
         """Text for ``pumpfdi convert``."""
@@ -44,6 +47,13 @@ class CanWriteReport:
             out.append(f"  {ch}: {k} sample(s) clipped to the signal's range")
         for ch, k in self.nan_skipped.items():
             out.append(f"  {ch}: {k} NaN/inf sample(s): those frames not written")
+        for ch, k in self.nan_as_na.items():
+            out.append(f"  {ch}: {k} NaN/inf sample(s) written as the signal's 'not available'")
+        if self.na_filled:
+            out.append(
+                "  signals without a channel written as 'not available' (read back as NaN): "
+                + ", ".join(self.na_filled)
+            )
         if self.zero_filled:
             out.append(
                 f"  signals without a channel written as raw 0: {', '.join(self.zero_filled)}"
@@ -80,8 +90,11 @@ def write_can_log(
     message once per multiplexer value that carries a mapped signal. Values are rounded to the
     signal's resolution, so reading the log back with the same map reproduces the Run within
     half a scale step. Angles (channels in rad) are written modulo one turn; values outside a
-    signal's range are clipped (counted); a signal of a written message that no channel fills is
-    written as raw 0 (listed), so reading the log back shows it as a value.
+    signal's range are clipped (counted). A NaN sample, and a signal of a written message that no
+    channel fills, are written as the signal's "not available" raw value when its value table
+    has one (:func:`~pumpfdi.replay.can_batch.na_raw`; the shipped DBC has one for every
+    signal), which a replay reads back as NaN; without one the frame is not written (NaN) or
+    the signal is written as raw 0 (both listed in the report).
 
     Parameters
     ----------
@@ -142,11 +155,16 @@ def write_can_log(
         lo, hi = _raw_range(sig)
         if not sig.is_float:
             raw = np.rint(raw)
-        clipped = (raw < lo) | (raw > hi)
+        clipped = ((raw < lo) | (raw > hi)) & ~bad
         if clipped.any():
             report.clipped[entry.channel] = int(clipped.sum())
         raw = np.clip(raw, lo, hi)
-        if bad.any():
+        na = na_raw(sig)
+        if bad.any() and na is not None:
+            report.nan_as_na[entry.channel] = int(bad.sum())
+            raw = np.where(bad, float(na), raw)
+            bad = np.zeros(n, dtype=bool)
+        elif bad.any():
             report.nan_skipped[entry.channel] = int(bad.sum())
         per_msg.setdefault(msg.name, []).append((sig, raw, bad))
         messages[msg.name] = msg
@@ -174,6 +192,7 @@ def write_can_log(
     t = run.time_s
     t0 = float(run.meta.get("start_time_s", 0.0) or 0.0)
     zero: set[str] = set()
+    na_fill: set[str] = set()
     try:
         writer = can.Logger(str(out))
     except Exception as exc:
@@ -184,8 +203,13 @@ def write_can_log(
         for msg, mux, sigs in groups:
             active = {s.name for s, _, _ in sigs} | set(mux)
             needed = _branch_signals(msg, mux)
-            fill = {nm: 0 for nm in needed if nm not in active}
-            zero.update(f"{msg.name}.{nm}" for nm in fill)
+            fill = {}
+            for nm in needed:
+                if nm in active:
+                    continue
+                na = na_raw(msg.get_signal_by_name(nm))
+                fill[nm] = 0 if na is None else na
+                (zero if na is None else na_fill).add(f"{msg.name}.{nm}")
             bad_any = np.zeros(n, dtype=bool)
             cols = []
             for sig, raw, bad in sigs:
@@ -222,6 +246,7 @@ def write_can_log(
         writer.stop()
     report.frames = frames
     report.zero_filled = sorted(zero)
+    report.na_filled = sorted(na_fill)
     return report
 
 

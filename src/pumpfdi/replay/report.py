@@ -16,6 +16,54 @@ SHOW: int = 8
 
 
 @dataclass
+class Damage:
+    """An unreadable part of a log: where, why, and what was lost around it.
+
+    Parameters
+    ----------
+    reason : str
+        What was wrong (the reader's one-line message).
+    offset : int or None
+        Byte offset of the damage from the start of the file (``None``: unknown). [-]
+    length : int or None
+        Bytes skipped (``None``: unknown, e.g. to the end of the file). [-]
+    line : int or None
+        Line number (text formats). [-]
+    frames_lost : int or None
+        Frames lost (``None``: unknown, e.g. inside a compressed block). [-]
+    t_before_s, t_after_s : float or None
+        Time stamps of the last frame read before and the first one after the damage (the time
+        span that is missing from the log; ``None``: no frame on that side). [s]
+    """
+
+    reason: str
+    offset: int | None = None
+    length: int | None = None
+    line: int | None = None
+    frames_lost: int | None = None
+    t_before_s: float | None = None
+    t_after_s: float | None = None
+
+    def text(self) -> str:
+        """One line for the report."""
+        at = []
+        if self.line is not None:
+            at.append(f"line {self.line}")
+        if self.offset is not None:
+            at.append(f"byte {self.offset}")
+        place = ", ".join(at) or "unknown position"
+        size = f" (+{self.length} B)" if self.length else ""
+        lost = (
+            "unknown number of frames lost"
+            if self.frames_lost is None
+            else f"{self.frames_lost} frame(s) lost"
+        )
+        a = "start" if self.t_before_s is None else f"{self.t_before_s:.6f} s"
+        b = "end of file" if self.t_after_s is None else f"{self.t_after_s:.6f} s"
+        return f"damaged at {place}{size}: {self.reason}; {lost}, between {a} and {b}"
+
+
+@dataclass
 class FileReport:
     """One input file.
 
@@ -41,6 +89,8 @@ class FileReport:
     decode_errors: dict[str, int] = field(default_factory=dict)
     unmapped_messages: dict[str, int] = field(default_factory=dict)
     unmapped_signals: list[str] = field(default_factory=list)
+    ids_seen: dict[str, int] = field(default_factory=dict)
+    damage: list[Damage] = field(default_factory=list)
     notes: list[str] = field(default_factory=list)
 
     def lines(self) -> list[str]:
@@ -72,6 +122,7 @@ class FileReport:
             sigs = self.unmapped_signals
             more = f", ... ({len(sigs) - SHOW} more)" if len(sigs) > SHOW else ""
             out.append(f"  unmapped signals of mapped messages: {', '.join(sigs[:SHOW])}{more}")
+        out.extend(f"  {d.text()}" for d in self.damage)
         out.extend(f"  note: {n}" for n in self.notes)
         return out
 

@@ -1,0 +1,93 @@
+"""Issue 9 defects on the CAN side, each on a log that reproduces it."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from pumpfdi.errors import ConfigError, InputError
+from pumpfdi.replay import inspect_log, read_log, replay
+from pumpfdi.replay.maps import parse_map
+
+from .conftest import candump
+
+# A standard 0x0C1 and an extended 0x0C1 message (DBC frame id 0x800000C1 = 2147483841).
+_TWIN_DBC = """VERSION ""
+NS_ :
+BS_:
+BU_: ECU
+BO_ 193 Std: 2 ECU
+ SG_ A : 0|16@1+ (1,0) [0|65535] "bar" ECU
+BO_ 2147483841 Ext: 2 ECU
+ SG_ B : 0|16@1+ (1,0) [0|65535] "bar" ECU
+BO_ 194 Never: 2 ECU
+ SG_ C : 0|16@1+ (1,0) [0|65535] "bar" ECU
+"""
+
+
+def _twin_map(tmp_path: Path, extra: str = "") -> Path:
+    (tmp_path / "twin.dbc").write_text(_TWIN_DBC)
+    path = tmp_path / "twin.toml"
+    path.write_text(
+        '[meta]\nid = "twin"\nschema_version = 1\ndbc = "twin.dbc"\n'
+        '[[channel]]\nchannel = "p_a_pa"\nsource = "can"\nmessage = "Std"\nsignal = "A"\n'
+        'unit = "bar"\n'
+        '[[channel]]\nchannel = "p_b_pa"\nsource = "can"\nmessage = "Ext"\nsignal = "B"\n'
+        'unit = "bar"\n' + extra
+    )
+    return path
+
+
+def _twin_log(tmp_path: Path, n: int = 2000) -> Path:
+    frames = []
+    for k in range(n):
+        t = k * 1e-3
+        frames.append((t, 0xC1, False, (100).to_bytes(2, "little")))  # Std.A = 100 bar
+        frames.append((t, 0xC1, True, (200).to_bytes(2, "little")))  # Ext.B = 200 bar
+    return candump(tmp_path / "twin.log", frames)
+
+
+def test_standard_and_extended_id_with_the_same_number_both_decode(tmp_path: Path) -> None:
+    cmap = _twin_map(tmp_path)
+    run = read_log(_twin_log(tmp_path), cmap)
+    # The log holds 2000 frames of each; each id must decode as its own message: A = 100 bar,
+    # B = 200 bar exactly (integer raw values, scale 1), never one for the other.
+    assert np.all(run["p_a_pa"] == 100e5)
+    assert np.all(run["p_b_pa"] == 200e5)
+    assert len(run.data) == 2000
+
+
+def test_inspect_names_both_ids(tmp_path: Path) -> None:
+    _twin_map(tmp_path)
+    text = "\n".join(inspect_log(_twin_log(tmp_path, 10), tmp_path / "twin.dbc"))
+    assert "0x0C1        Std" in text
+    assert "0x000000C1x  Ext" in text
+    assert "not in database" not in text
+
+
+def test_absent_message_error_is_true_and_lists_ids_seen(tmp_path: Path) -> None:
+    cmap = _twin_map(
+        tmp_path,
+        '[[channel]]\nchannel = "p_acc_pa"\nsource = "can"\nmessage = "Never"\nsignal = "C"\n'
+        'unit = "bar"\n',
+    )
+    with pytest.raises(InputError) as exc:
+        read_log(_twin_log(tmp_path, 10), cmap)
+    text = str(exc.value)
+    assert "no frame of Never (0x0C2)" in text
+    # the ids the log does hold, so the user sees what to map instead
+    assert "0x0C1 x10" in text and "0x000000C1x x10" in text
+
+
+def test_message_typo_lists_database_messages(tmp_path: Path) -> None:
+    (tmp_path / "twin.dbc").write_text(_TWIN_DBC)
+    cmap = parse_map(
+        '[meta]\nid = "t"\nschema_version = 1\ndbc = "twin.dbc"\n'
+        '[[channel]]\nchannel = "p_a_pa"\nsource = "can"\nmessage = "Sdt"\nsignal = "A"\n'
+        'unit = "bar"\n',
+        tmp_path / "t.toml",
+    )
+    with pytest.raises(ConfigError, match=r"did you mean Std\?.*has: Std, Ext, Never"):
+        replay(_twin_log(tmp_path, 5), cmap)

@@ -13,34 +13,28 @@ import pytest
 
 SRC = Path(__file__).resolve().parents[1] / "src" / "pumpfdi"
 
-BASE = {"errors", "units", "_version", "resources"}
+BASE = {"errors", "units", "_version", "resources", "atomic", "parallel"}
+_LOW = BASE | {"physics", "run", "analysis"}  # the Run and signal analysis: every layer above
 ALLOWED: dict[str, set[str]] = {
     "errors": set(),
     "units": {"errors"},
     "_version": set(),
     "resources": {"errors"},
+    "atomic": {"errors"},
+    "parallel": {"errors"},
     "physics": BASE,
     "run": BASE,
-    "params": BASE | {"physics", "run"},
-    "replay": BASE | {"run"},
-    "prototype": BASE | {"physics", "run", "params"},
-    "calibration": BASE | {"physics", "run", "params", "prototype"},
-    "faults": BASE | {"physics", "run", "params", "prototype"},
-    "vibro": BASE | {"physics", "run", "params"},
-    "signatures": BASE | {"physics", "run", "params", "prototype", "faults", "vibro"},
-    "diagnosis": BASE | {"physics", "run", "params", "prototype", "faults", "vibro", "signatures"},
-    "service": BASE
-    | {
-        "physics",
-        "run",
-        "params",
-        "prototype",
-        "faults",
-        "vibro",
-        "signatures",
-        "diagnosis",
-        "replay",
-    },
+    "analysis": BASE | {"run"},
+    "params": _LOW,
+    "replay": _LOW,
+    "prototype": _LOW | {"params"},
+    "calibration": _LOW | {"params", "prototype"},
+    "faults": _LOW | {"params", "prototype"},
+    "vibro": _LOW | {"params", "prototype"},
+    "signatures": _LOW | {"params", "prototype", "faults", "vibro"},
+    "diagnosis": _LOW | {"params", "prototype", "faults", "vibro", "signatures"},
+    "service": _LOW
+    | {"params", "prototype", "faults", "vibro", "signatures", "diagnosis", "replay"},
 }
 TOP = {"cli", "commands", "__main__", "__init__"}  # may import anything; nothing imports them
 

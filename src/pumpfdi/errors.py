@@ -26,6 +26,10 @@ class SimulationError(PumpfdiError):
     """The simulator could not produce a valid run."""
 
 
+class OutputError(PumpfdiError):
+    """An output file cannot be written (full disk, no permission, read-only file system)."""
+
+
 def where(source: str | PathLike[str] | None, field: str | None = None) -> str:
     """Format the location prefix of an error message.
 
@@ -48,3 +52,16 @@ def where(source: str | PathLike[str] | None, field: str | None = None) -> str:
     """
     parts = [str(p) for p in (source, field) if p not in (None, "")]
     return ": ".join(parts)
+
+
+def one_line(exc: BaseException) -> str:
+    """``"Type: first line of the message"``, at most 300 characters (for failure records).
+
+    Examples
+    --------
+    >>> one_line(ValueError("bad\\nvalue"))
+    'ValueError: bad'
+    """
+    text = str(exc).strip().splitlines()
+    line = f"{type(exc).__name__}: {text[0] if text else ''}".rstrip(": ")
+    return line[:300]

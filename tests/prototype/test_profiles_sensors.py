@@ -9,9 +9,9 @@ import pandas as pd
 import pytest
 
 import pumpfdi
+from pumpfdi.analysis.sensors import measure, sensor_specs
 from pumpfdi.errors import ConfigError
 from pumpfdi.prototype import builtin_profiles, load_profile
-from pumpfdi.prototype.sensors import measure, sensor_specs
 
 
 def test_shipped_profiles_load():
@@ -135,12 +135,13 @@ def test_antialias_filter_removes_folded_orders(pump):
     # 20 kHz at 10366 rpm is 115.8 samples per revolution: point samples fold high piston
     # harmonics (slot spikes) onto non-7k orders; the anti-aliasing option (8x oversampling,
     # zero-phase FIR) must remove most of that (measured 0.028 -> 0.004) and keep the mean.
-    from pumpfdi.prototype.plots import order_spectrum
+    from pumpfdi.analysis import run_order_spectrum
 
     def non7(run):
-        o, a = order_spectrum(pumpfdi.Run(run.truth, run.meta), "q_a_m3_s", 140)
-        k = np.round(o)
-        ok = np.isclose(o, k) & (k > 0) & (k <= 30)
+        sp = run_order_spectrum(pumpfdi.Run(run.truth, run.meta), "q_a_m3_s", max_order=30)
+        k = sp.orders.astype(int)
+        a = sp.amplitude
+        ok = k > 0
         return np.sqrt(np.sum(a[ok & (k % 7 != 0)] ** 2) / np.sum(a[ok & (k % 7 == 0)] ** 2))
 
     kw = {"duration_s": 0.12, "sample_rate_hz": 20000.0, "sensors": "ideal"}

@@ -11,48 +11,9 @@ from pathlib import Path
 
 import numpy as np
 
+from pumpfdi.analysis.orders import run_order_spectrum
 from pumpfdi.errors import PumpfdiError, where
 from pumpfdi.run import Run
-
-
-def order_spectrum(
-    run: Run, channel: str = "q_a_m3_s", samples_per_rev: int = 140
-) -> tuple[np.ndarray, np.ndarray]:
-    """Amplitude spectrum of a channel in shaft orders (angle-domain resampling).
-
-    The signal is resampled at ``samples_per_rev`` points per revolution of the unwrapped shaft
-    angle over the whole revolutions of the run's last half, then Fourier transformed, so
-    order ``k`` falls exactly on a bin.
-
-    Parameters
-    ----------
-    run : Run
-        Run with ``shaft_angle_rad`` and the channel.
-    channel : str
-        Channel to analyse.
-    samples_per_rev : int
-        Angular resolution; a multiple of the piston count keeps aliased piston harmonics on
-        piston-order bins. [-]
-
-    Returns
-    -------
-    tuple of ndarray
-        Orders and single-sided amplitudes (channel unit); empty when the shaft turns less
-        than two revolutions in that window. [-], [channel unit]
-    """
-    t = run.time_s
-    half = t >= t[0] + 0.5 * (t[-1] - t[0])
-    theta = np.unwrap(run["shaft_angle_rad"][half])
-    x = run[channel][half]
-    if theta[-1] < theta[0]:
-        theta, x = -theta[::-1], x[::-1]
-    revs = int((theta[-1] - theta[0]) // (2.0 * np.pi))
-    if revs < 2:
-        return np.zeros(0), np.zeros(0)
-    grid = theta[0] + np.arange(revs * samples_per_rev) * (2.0 * np.pi / samples_per_rev)
-    xs = np.interp(grid, theta, x)
-    amp = np.abs(np.fft.rfft(xs - xs.mean())) * 2.0 / xs.size
-    return np.arange(amp.size) / revs, amp
 
 
 def plot_run(run: Run, path: str | PathLike[str]) -> Path:
@@ -114,14 +75,16 @@ def plot_run(run: Run, path: str | PathLike[str]) -> Path:
     src = Run(run.truth, run.meta) if run.truth is not None else run
     for ch, label in (("q_a_m3_s", "Q A"), ("q_b_m3_s", "Q B"), ("q_drain_m3_s", "Q drain")):
         if ch in src.data and "shaft_angle_rad" in src.data:
-            orders, amp = order_spectrum(src, ch)
-            if orders.size:
-                keep = orders <= 50
-                ax[3].semilogy(orders[keep], amp[keep] * 6e4 + 1e-12, label=label, lw=0.8)
+            sp = run_order_spectrum(src, ch, max_order=50)
+            if sp is not None:
+                ax[3].semilogy(sp.orders, sp.amplitude * 6e4 + 1e-12, label=label, lw=0.8)
     if not ax[3].get_lines():
-        ax[3].text(0.5, 0.5, "fewer than 2 shaft revolutions in the last half of the run",
+        ax[3].text(0.5, 0.5, "fewer than 5 whole shaft revolutions in the last half of the run",
                    ha="center", va="center", transform=ax[3].transAxes)  # fmt: skip
-    ax[3].set_xlabel("shaft order [-] (last half of the run; noise-free truth for simulations)")
+    ax[3].set_xlabel(
+        "shaft order [-] (synchronous average over the last half of the run; "
+        "noise-free truth for simulations)"
+    )
     ax[3].set_ylabel("flow amplitude [L/min]")
     ax[3].grid(alpha=0.3, which="both")
     if ax[3].get_legend_handles_labels()[0]:

@@ -19,12 +19,12 @@ from typing import Any, Final
 import numpy as np
 import pandas as pd
 
+from pumpfdi.analysis import sensors as sn
 from pumpfdi.errors import ConfigError, SimulationError
 from pumpfdi.params import ParameterSet, load_pump
 from pumpfdi.physics.orifices import kidney_slot_area_m2
 from pumpfdi.prototype import integrate as ig
 from pumpfdi.prototype import layout as L
-from pumpfdi.prototype import sensors as sn
 from pumpfdi.prototype.model import (
     ActuatorSpec,
     ModelArrays,
@@ -136,7 +136,7 @@ def simulate(
     sensors : {"typical", "ideal"}
         Sensor set; ``sensor_overrides`` changes single channels.
     sensor_overrides : mapping or None
-        Channel -> SensorSpec fields (see :func:`pumpfdi.prototype.sensors.sensor_specs`).
+        Channel -> SensorSpec fields (see :func:`pumpfdi.analysis.sensors.sensor_specs`).
     solver : SolverSettings or None
         Integrator settings.
     options : ModelOptions or None
@@ -230,7 +230,7 @@ def simulate(
     wall = time.perf_counter() - t_wall
     truth = _channels(ts, ys, outs, model.n_pistons, load_name)
     if over > 1:
-        truth = _decimate(truth, over, n_samples)
+        truth = sn.antialias_decimate(truth, over, n_samples)
     specs = sn.sensor_specs([c for c in truth.columns if c != "time_s"], sensors, sensor_overrides)
     data = sn.measure(truth, specs, seed)
     meta = {
@@ -393,23 +393,6 @@ def _integrate(
 #: Output samples simulated past the end when the anti-aliasing filter is on (> the FIR's
 #: half-length of 10 output samples in ``scipy.signal.resample_poly``).
 _FILTER_PAD_SAMPLES = 16
-
-
-def _decimate(table: pd.DataFrame, q: int, n: int) -> pd.DataFrame:
-    """Anti-aliasing low-pass and decimation by ``q`` of every analog channel (the wrapped
-    shaft angle is sampled as an encoder would be: picked, not filtered)."""
-    from scipy.signal import resample_poly
-
-    out = {"time_s": table["time_s"].to_numpy()[::q][:n]}
-    for name in table.columns:
-        if name == "time_s":
-            continue
-        x = table[name].to_numpy()
-        if name == "shaft_angle_rad":
-            out[name] = x[::q][:n]
-        else:
-            out[name] = resample_poly(x, 1, q, padtype="line")[:n]
-    return pd.DataFrame(out, columns=list(table.columns))
 
 
 def _channels(ts: np.ndarray, ys: np.ndarray, outs: np.ndarray, n: int, load: str) -> pd.DataFrame:

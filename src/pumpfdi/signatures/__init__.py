@@ -2,7 +2,7 @@
 
 ``indicators(run)`` reduces any Run - simulated or replayed - to one table of fault indicators;
 ``INDICATORS`` is the registry of their definitions (stored in library manifests with
-``INDICATORS_VERSION``); :mod:`pumpfdi.signatures.orders` holds the order tracking.
+``INDICATORS_VERSION``); :mod:`pumpfdi.analysis.orders` holds the order tracking.
 ``build_library`` runs a sweep (:mod:`~pumpfdi.signatures.sweep`: faults x severities x
 conditions x seeds) on a process pool or a Dask cluster into a Parquet library;
 ``open_library`` reads one; ``rank`` computes the sensitivity and isolability matrices.
@@ -10,10 +10,10 @@ conditions x seeds) on a process pool or a Dask cluster into a Parquet library;
 
 from __future__ import annotations
 
+from pumpfdi.analysis.orders import OrderSpectrum, asymmetry_ratio, order_spectrum, ripple_rate
 from pumpfdi.signatures.build import build_library
 from pumpfdi.signatures.indicators import fit_first_order_decay, indicators, unavailable
 from pumpfdi.signatures.library import Library, open_library
-from pumpfdi.signatures.orders import OrderSpectrum, asymmetry_ratio, order_spectrum, ripple_rate
 from pumpfdi.signatures.rank import Ranking, rank, sensitivity
 from pumpfdi.signatures.registry import (
     INDICATORS,

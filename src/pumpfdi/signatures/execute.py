@@ -8,27 +8,20 @@ error on one line; the batch goes on.
 
 :func:`execute` runs batches in parallel and yields their results as they complete:
 
-* a local :class:`concurrent.futures.ProcessPoolExecutor` (default, all cores). On Linux the
-  pool *forks* after the parent has loaded the compiled simulator (:func:`warm`), so workers
-  inherit the numba code instead of loading or compiling it per process or per case. A worker
-  that dies (killed, out of memory) fails the cases in flight, which are recorded, and a fresh
-  pool takes the rest;
-* a ``dask.distributed`` cluster when a scheduler address (or a Client) is given: the same
-  :func:`run_batch` through ``Client.submit``. Both paths keep at most a bounded number of
-  batches in flight (a window), so neither the pool queue nor the Dask scheduler is flooded.
+through :func:`pumpfdi.parallel.run_tasks`: a local process pool (forked after
+:func:`warm` has loaded the compiled simulator, so workers inherit the numba code) or a
+``dask.distributed`` cluster. A worker that dies fails the cases of its batch, which are
+recorded, and the rest go on.
 """
 
 from __future__ import annotations
 
-import concurrent.futures as cf
-import multiprocessing as mp
-import os
 import time
-from collections.abc import Callable, Iterator, Sequence
+from collections.abc import Iterator, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
-from pumpfdi.errors import ConfigError
+from pumpfdi.errors import one_line
 
 #: Per-process cache of loaded inputs: (pump, profile, faults folder) -> (pump, profile, faults).
 _INPUTS: dict[tuple[str, str, str | None], tuple[Any, Any, dict[str, Any]]] = {}
@@ -91,19 +84,6 @@ def load_inputs(design: dict[str, Any]) -> tuple[Any, Any, dict[str, Any]]:
         pump = load_file(pump_arg) if pump_arg.endswith(".toml") else load_pump(pump_arg)
         _INPUTS[key] = (pump, load_profile(key[1]), load_faults(key[2]))
     return _INPUTS[key]
-
-
-def one_line(exc: BaseException) -> str:
-    """``"Type: first line of the message"``, at most 300 characters.
-
-    Examples
-    --------
-    >>> one_line(ValueError("bad\\nvalue"))
-    'ValueError: bad'
-    """
-    text = str(exc).strip().splitlines()
-    line = f"{type(exc).__name__}: {text[0] if text else ''}".rstrip(": ")
-    return line[:300]
 
 
 def simulate_case(design: dict[str, Any], case: dict[str, Any]) -> tuple[dict[str, Any], Any]:
@@ -191,60 +171,8 @@ def warm(design: dict[str, Any]) -> None:
     simulate(pump, "constant", duration_s=0.001, sample_rate_hz=5000.0, sensors="ideal")
 
 
-def pool_context(design: dict[str, Any]) -> tuple[Any, Callable[..., None] | None]:
-    """Start method of the local pool, and the worker initializer it needs.
-
-    ``fork`` after :func:`warm` in this process (workers inherit the loaded compiled code)
-    where it is available and safe: Python < 3.12, or no other thread running (3.12 deprecates
-    forking a multi-threaded process). Otherwise ``forkserver`` (or the platform default) with
-    :func:`warm` as initializer: each worker loads the numba cache once, not per case.
-    """
-    import sys
-    import threading
-
-    methods = mp.get_all_start_methods()
-    if "fork" in methods and (sys.version_info < (3, 12) or threading.active_count() == 1):
-        warm(design)
-        return mp.get_context("fork"), None
-    return mp.get_context("forkserver" if "forkserver" in methods else None), warm
-
-
-def default_workers() -> int:
-    """Number of usable cores (``os.sched_getaffinity`` where available). [-]"""
-    try:
-        return max(1, len(os.sched_getaffinity(0)))
-    except AttributeError:  # pragma: no cover - not Linux
-        return max(1, os.cpu_count() or 1)
-
-
-def _failed(batch: Batch, exc: BaseException) -> list[CaseResult]:
-    msg = one_line(exc)
-    return [CaseResult(c["key"], error=f"worker lost: {msg}", case=c) for c in batch.cases]
-
-
-def _windowed(
-    submit: Callable[[Batch], Any],
-    wait_first: Callable[[set[Any]], tuple[set[Any], set[Any]]],
-    batches: Sequence[Batch],
-    window: int,
-) -> Iterator[list[CaseResult]]:
-    todo = list(reversed(batches))
-    pending: dict[Any, Batch] = {}
-    try:
-        while todo or pending:
-            while todo and len(pending) < window:
-                b = todo.pop()
-                pending[submit(b)] = b
-            done, _ = wait_first(set(pending))
-            for fut in done:
-                b = pending.pop(fut)
-                try:
-                    yield list(fut.result())
-                except Exception as exc:  # a crashed worker fails its batch, not the sweep
-                    yield _failed(b, exc)
-    finally:
-        for fut in pending:
-            fut.cancel()
+def _failed(batch: Batch, error: str) -> list[CaseResult]:
+    return [CaseResult(c["key"], error=error, case=c) for c in batch.cases]
 
 
 def execute(
@@ -276,75 +204,17 @@ def execute(
     ConfigError
         ``workers`` < 1, or the scheduler cannot be reached.
     """
+    from pumpfdi.parallel import TaskFailure, run_tasks
+
     if not batches:
         return
-    if scheduler is not None:
-        yield from _execute_dask(batches, scheduler)
-        return
-    n = default_workers() if workers is None else int(workers)
-    if n < 1:
-        raise ConfigError(f"--workers: must be >= 1, got {n}")
-    if n == 1:
-        for b in batches:
-            yield run_batch(b)
-        return
-    ctx, init = pool_context(batches[0].design)
-    initargs: tuple[Any, ...] = (batches[0].design,) if init is not None else ()
-
-    def make() -> cf.ProcessPoolExecutor:
-        return cf.ProcessPoolExecutor(n, mp_context=ctx, initializer=init, initargs=initargs)
-
-    pools = [make()]
-
-    def submit(b: Batch) -> Any:
-        try:
-            return pools[-1].submit(run_batch, b)
-        except cf.process.BrokenProcessPool:  # a worker died (e.g. killed): a fresh pool
-            pools[-1].shutdown(wait=False, cancel_futures=True)
-            pools.append(make())
-            return pools[-1].submit(run_batch, b)
-
-    def wait_first(fs: set[Any]) -> tuple[set[Any], set[Any]]:
-        done, rest = cf.wait(fs, return_when=cf.FIRST_COMPLETED)
-        return set(done), set(rest)
-
-    try:
-        yield from _windowed(submit, wait_first, batches, 2 * n)
-    finally:
-        for pool in pools:
-            pool.shutdown(wait=True, cancel_futures=True)
-
-
-def _execute_dask(batches: Sequence[Batch], scheduler: str | Any) -> Iterator[list[CaseResult]]:
-    import distributed
-
-    own = isinstance(scheduler, str)
-    client: Any = scheduler
-    if own:
-        try:
-            client = distributed.Client(  # type: ignore[no-untyped-call]
-                scheduler, timeout="10s", set_as_default=False
-            )
-        except (OSError, TimeoutError) as exc:
-            raise ConfigError(f"--scheduler {scheduler}: cannot connect ({one_line(exc)})") from exc
-    try:
-        threads = max(1, sum(client.nthreads().values()))
-
-        # distributed.as_completed hands back each future as it finishes (distributed.wait
-        # with FIRST_COMPLETED polls, measured ~9 s per call on a LocalCluster)
-        completed: Any = distributed.as_completed  # untyped in distributed
-        done_iter: Any = completed(loop=client.loop)
-
-        def submit(b: Batch) -> Any:
-            fut = client.submit(run_batch, b, pure=False)
-            done_iter.add(fut)
-            return fut
-
-        def wait_first(fs: set[Any]) -> tuple[set[Any], set[Any]]:
-            fut = next(done_iter)
-            return {fut}, fs - {fut}
-
-        yield from _windowed(submit, wait_first, batches, 2 * threads)
-    finally:
-        if own:
-            client.close()
+    results = run_tasks(
+        run_batch,
+        batches,
+        workers=workers,
+        scheduler=scheduler,
+        warm=warm,
+        warm_args=(batches[0].design,),
+    )
+    for i, res in results:
+        yield _failed(batches[i], res.error) if isinstance(res, TaskFailure) else list(res)

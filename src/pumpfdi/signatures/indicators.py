@@ -32,7 +32,7 @@ orders are synchronous and read as asymmetry (measured on simulated runs: 0.43 i
 0.001 at 10 kHz vs 25 kHz on the ``fig6-unloading`` cycle).
 
 scipy is used for the first-order decay fit (``scipy.optimize.curve_fit``) and, through
-:mod:`pumpfdi.signatures.orders`, for integration and resampling.
+:mod:`pumpfdi.analysis.orders`, for integration and resampling.
 """
 
 from __future__ import annotations
@@ -46,9 +46,7 @@ import numpy as np
 import numpy.typing as npt
 import pandas as pd
 
-from pumpfdi.errors import ConfigError
-from pumpfdi.run import Run
-from pumpfdi.signatures.orders import (
+from pumpfdi.analysis.orders import (
     OrderSpectrum,
     asymmetry_ratio,
     bridged,
@@ -56,6 +54,8 @@ from pumpfdi.signatures.orders import (
     ripple_rate,
     shaft_angle_rad,
 )
+from pumpfdi.errors import ConfigError
+from pumpfdi.run import Run
 from pumpfdi.signatures.registry import INDICATORS
 
 FloatArray = npt.NDArray[np.float64]

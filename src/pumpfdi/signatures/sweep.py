@@ -369,7 +369,7 @@ _RESULT_SOURCES: Final = (
     "faults",
     "run.py",
     "signatures/indicators.py",
-    "signatures/orders.py",
+    "analysis",
     "signatures/registry.py",
 )
 

@@ -34,6 +34,8 @@ from typing import Final
 import numpy as np
 import numpy.typing as npt
 
+from pumpfdi.run import Run
+
 FloatArray = npt.NDArray[np.float64]
 
 #: Minimum number of whole revolutions for an order spectrum (the noise estimate needs
@@ -378,3 +380,67 @@ def ripple_rate(spectrum: OrderSpectrum) -> float:
     if not top > 0.0:
         return math.nan
     return float((np.max(w) - np.min(w)) / top)
+
+
+def run_order_spectrum(
+    run: Run,
+    channel: str,
+    *,
+    n_pistons: int | None = None,
+    start_fraction: float = 0.5,
+    max_order: int | None = None,
+) -> OrderSpectrum | None:
+    """Order spectrum of one channel of a Run over its last part (plots, quick looks).
+
+    The window is ``t >= t0 + start_fraction (t1 - t0)``; the shaft angle comes from
+    ``shaft_angle_rad`` (unwrapped) or integrated ``shaft_speed_rad_s``
+    (:func:`shaft_angle_rad`), and the spectrum is :func:`order_spectrum` (synchronous
+    average, noise-debiased), the same code the indicators use.
+
+    Parameters
+    ----------
+    run : Run
+        Run with the channel and a shaft angle or speed.
+    channel : str
+        Channel to analyse.
+    n_pistons : int or None
+        Piston count (default ``run.meta["n_pistons"]``, else 7). [-]
+    start_fraction : float
+        Start of the window as a fraction of the run's duration. [-]
+    max_order : int or None
+        Highest order kept. [-]
+
+    Returns
+    -------
+    OrderSpectrum or None
+        ``None`` when the channel or a shaft angle is missing, the shaft turns the wrong way
+        through the window, or fewer than ``MIN_REVOLUTIONS`` whole revolutions remain.
+
+    Examples
+    --------
+    >>> import pandas as pd
+    >>> t = np.arange(4000) / 4000.0
+    >>> th = 2 * np.pi * 20.0 * t
+    >>> run = Run(pd.DataFrame({"time_s": t, "shaft_angle_rad": np.mod(th, 2 * np.pi),
+    ...                         "q_a_m3_s": 1e-4 + 1e-5 * np.sin(7 * th)}), {})
+    >>> sp = run_order_spectrum(run, "q_a_m3_s")
+    >>> round(float(sp.amplitude[7]), 9), sp.n_revolutions
+    (1e-05, 8)
+    """
+    if channel not in run.channels or run.time_s.size < 8:
+        return None
+    t = run.time_s
+    has = set(run.channels)
+    angle = shaft_angle_rad(
+        t,
+        run["shaft_angle_rad"] if "shaft_angle_rad" in has else None,
+        run["shaft_speed_rad_s"] if "shaft_speed_rad_s" in has else None,
+    )
+    if angle is None:
+        return None
+    win = t >= t[0] + float(start_fraction) * (t[-1] - t[0])
+    th, x = angle[win], run[channel][win]
+    if th.size < 8 or not np.all(np.diff(th) * (th[-1] - th[0]) >= 0.0):
+        return None
+    k = int(run.meta.get("n_pistons", 7)) if n_pistons is None else int(n_pistons)
+    return order_spectrum(th, x, n_pistons=k, max_order=max_order)

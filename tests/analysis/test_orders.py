@@ -9,8 +9,8 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
+from pumpfdi.analysis.orders import samples_per_rev
 from pumpfdi.signatures import asymmetry_ratio, indicators, order_spectrum
-from pumpfdi.signatures.orders import samples_per_rev
 from tests.signatures.synth import NOISE_FS, Q_FS_M3_S, constant, speed_run
 
 Q0 = 1e-4  # mean flow 6 L/min (assumed test value)

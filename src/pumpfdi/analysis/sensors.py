@@ -1,5 +1,9 @@
 """Sensor models: what an instrumented EHA (or a test bench) would record of the true signals.
 
+Shared by every layer that makes or reads measured channels (the prototype's simulated
+sensors, the vibroacoustic chain's accelerometers and microphones), so that a simulated
+channel is "measured" by one code path.
+
 Each canonical channel has a :class:`SensorSpec`: its own sample rate (zero-order hold of the
 simulated signal, at most the run's rate), additive white Gaussian noise, a constant bias and a
 quantisation step, all in the channel's SI unit. Noise is drawn from a
@@ -162,6 +166,58 @@ def measure(truth: pd.DataFrame, specs: Mapping[str, SensorSpec], seed: int) -> 
                 x = np.round(x / sp.resolution) * sp.resolution
         out[name] = x
     return pd.DataFrame(out, columns=list(truth.columns))
+
+
+#: Channels that are sampled, not low-pass filtered, by :func:`antialias_decimate` (an
+#: encoder count is picked at the sample instant; filtering a wrapped angle would smear the wrap).
+PICKED_CHANNELS: Final = frozenset({"shaft_angle_rad"})
+
+
+def antialias_decimate(table: pd.DataFrame, q: int, n: int | None = None) -> pd.DataFrame:
+    """Anti-aliasing low-pass filter and decimation by ``q`` of every analog channel.
+
+    Parameters
+    ----------
+    table : pandas.DataFrame
+        ``time_s`` plus channels sampled at ``q`` times the output rate.
+    q : int
+        Decimation factor (oversampling of the acquisition chain). [-]
+    n : int or None
+        Number of output samples kept (default all). [-]
+
+    Returns
+    -------
+    pandas.DataFrame
+        The decimated table, same columns.
+
+    Notes
+    -----
+    A polyphase FIR (``scipy.signal.resample_poly``, Kaiser window, half-length of 10 output
+    samples, ``padtype="line"``) as the anti-aliasing stage of a data-acquisition chain. The
+    channels of :data:`PICKED_CHANNELS` (the wrapped shaft angle) are picked, as an encoder
+    is sampled. Zero phase: the filter does not delay the signals.
+
+    Examples
+    --------
+    >>> t = np.arange(80) / 8000.0
+    >>> tab = pd.DataFrame({"time_s": t, "p_a_pa": np.full(80, 2e5)})
+    >>> out = antialias_decimate(tab, 8)
+    >>> out.shape, round(float(out["p_a_pa"].iloc[3]), 6)
+    ((10, 2), 200000.0)
+    """
+    from scipy.signal import resample_poly
+
+    m = table.shape[0] // q if n is None else int(n)
+    out = {"time_s": table["time_s"].to_numpy()[::q][:m]}
+    for name in table.columns:
+        if name == "time_s":
+            continue
+        x = table[name].to_numpy()
+        if name in PICKED_CHANNELS:
+            out[name] = x[::q][:m]
+        else:
+            out[name] = resample_poly(x, 1, q, padtype="line")[:m]
+    return pd.DataFrame(out, columns=list(table.columns))
 
 
 def describe(specs: Mapping[str, SensorSpec]) -> dict[str, dict[str, float]]:

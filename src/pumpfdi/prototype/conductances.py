@@ -1,0 +1,178 @@
+"""Laminar conductances of the prototype's leakage paths, as its right-hand side books them.
+
+Model-based diagnosis estimates lumped health parameters (an internal leakage conductance, a
+drain conductance) with a reduced-order model, and must compare them with the pump they came
+from. :func:`leakage_conductances` gives the conductance of every leakage path of the
+piston-level prototype for a parameter set, a fluid temperature and a speed, computed from the
+same parameter vector (:func:`pumpfdi.prototype.model.build_arrays`) and the same physics
+kernels that :func:`pumpfdi.prototype.rhs.evaluate` uses, so that a change of the leakage
+model in one place changes both (``tests/prototype/test_conductances.py`` checks this against
+the right-hand side itself, path by path).
+
+Each conductance ``G`` is ``dQ/d(dp)`` of the path's laminar law at zero sliding speed
+(Poiseuille part only: the Couette drag of a moving piston carries no pressure dependence).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from pumpfdi.params import ParameterSet
+from pumpfdi.physics.fluid import density_kg_m3, walther_kinematic_viscosity_m2_s
+from pumpfdi.physics.gaps import piston_eccentricity_ratio
+from pumpfdi.physics.orifices import kidney_slot_area_m2
+from pumpfdi.prototype import _laws as lw
+from pumpfdi.prototype import layout as L
+from pumpfdi.prototype.model import ModelOptions, build_arrays
+
+
+@dataclass(frozen=True)
+class LeakageConductances:
+    """Conductances of the prototype's leakage paths at one temperature and speed.
+
+    Attributes
+    ----------
+    piston_gap_m3_s_pa : tuple of float
+        Eccentric annular gap of each piston, chamber -> case (``003`` eq. 3, first row,
+        pressure term). [m3/(s Pa)]
+    chamber_land_m3_s_pa : tuple of float
+        Barrel/plate land of each chamber's port, chamber -> case. [m3/(s Pa)]
+    port_case_land_m3_s_pa : float
+        Plate land of one power port (A or B), port -> case. [m3/(s Pa)]
+    port_port_land_m3_s_pa : float
+        Plate lands between the two ports, A <-> B (both dead-zone bridges). [m3/(s Pa)]
+    port_a_fraction : tuple of float
+        Fraction of a revolution during which each chamber is open to port A (its kidney-slot
+        area is positive). [-]
+    port_b_fraction : tuple of float
+        Same for port B. [-]
+    viscosity_pa_s : float
+        Dynamic viscosity at the temperature (atmospheric pressure). [Pa s]
+    film_m : float
+        Barrel/plate film height at zero lift, as regularised in the model. [m]
+    """
+
+    piston_gap_m3_s_pa: tuple[float, ...]
+    chamber_land_m3_s_pa: tuple[float, ...]
+    port_case_land_m3_s_pa: float
+    port_port_land_m3_s_pa: float
+    port_a_fraction: tuple[float, ...]
+    port_b_fraction: tuple[float, ...]
+    viscosity_pa_s: float
+    film_m: float
+
+    def port_drain_m3_s_pa(self, port: str) -> float:
+        """Revolution-mean conductance from one power port to the case. [m3/(s Pa)]
+
+        The port's own land plus, for each chamber, its gap and land weighted by the fraction
+        of a revolution the chamber is open to that port (its pressure is then the port's).
+
+        Parameters
+        ----------
+        port : {"a", "b"}
+            The power port.
+
+        Returns
+        -------
+        float
+            ``G_pc + sum_i f_i (G_gap,i + G_land,i)``. [m3/(s Pa)]
+        """
+        if port not in ("a", "b"):
+            raise ValueError(f"port must be 'a' or 'b', got {port!r}")
+        frac = self.port_a_fraction if port == "a" else self.port_b_fraction
+        per = np.add(self.piston_gap_m3_s_pa, self.chamber_land_m3_s_pa)
+        return float(self.port_case_land_m3_s_pa + np.dot(frac, per))
+
+
+def leakage_conductances(
+    pump: ParameterSet,
+    temp_k: float,
+    speed_rad_s: float = 0.0,
+    *,
+    options: ModelOptions | None = None,
+    angle_points: int = 3600,
+) -> LeakageConductances:
+    """Conductances of every leakage path of the prototype for one pump.
+
+    Parameters
+    ----------
+    pump : ParameterSet
+        Parameter set (faults already applied, if any).
+    temp_k : float
+        Fluid temperature. [K]
+    speed_rad_s : float
+        Shaft speed, which sets the pistons' eccentricity (``physics.gaps``). [rad/s]
+    options : ModelOptions or None
+        Modelling choices of the prototype (defaults when ``None``).
+    angle_points : int
+        Shaft-angle samples per revolution for the port-connection fractions. [-]
+
+    Returns
+    -------
+    LeakageConductances
+        Per-path conductances and the port-connection fractions.
+
+    Notes
+    -----
+    Piston gap, ``003_d91e7a90c08e2f43.txt`` eq. 3 (first row, pressure term):
+
+    .. math:: G_{gap} = \\frac{\\pi r h_0^3}{6 \\eta L} \\left(1 + 1.5 \\varepsilon^2\\right)
+
+    lands: ``G = S h^3 / (12 eta)`` with the shape factor ``S`` of the land geometry
+    (``physics.gaps``), film ``h`` and the viscosity ``eta`` from the Walther law and the
+    density at atmospheric pressure (``physics.fluid``), exactly as the right-hand side does.
+
+    Examples
+    --------
+    >>> from pumpfdi.params import load_pump
+    >>> g = leakage_conductances(load_pump("eha-mbd7"), 313.15)
+    >>> len(g.piston_gap_m3_s_pa), g.port_drain_m3_s_pa("a") > g.port_case_land_m3_s_pa
+    (7, True)
+    """
+    arrays = build_arrays(pump, options)
+    prm = arrays.prm
+    n = arrays.n_pistons
+    nu = walther_kinematic_viscosity_m2_s(temp_k, prm[L.WAL_A], prm[L.WAL_B])
+    rho = density_kg_m3(
+        prm[L.P_ATM], temp_k, prm[L.RHO_REF], prm[L.P_ATM], prm[L.T_REF], prm[L.RHO_TC],
+        prm[L.BETA_L], prm[L.BETA_PC], prm[L.BETA_TC],
+    )  # fmt: skip
+    mu = float(nu * rho)
+    hmin = prm[L.H_MIN]
+    h, _ = lw.smooth_pos(prm[L.H_REF] - 0.2 * hmin, 0.2 * hmin)  # as rhs.evaluate at zero lift
+    h += 0.2 * hmin
+    land = h**3 / (12.0 * mu)
+    rp, lgap = prm[L.R_P], prm[L.L_GAP]
+    f_ref = prm[L.M_PISTON] * prm[L.PITCH_R] * prm[L.ECC_WREF] ** 2
+    gaps: list[float] = []
+    for i in range(n):
+        e = piston_eccentricity_ratio(
+            speed_rad_s, prm[L.M_PISTON], prm[L.PITCH_R], arrays.eccentricity[i],
+            prm[L.ECC_MAX], f_ref,
+        )  # fmt: skip
+        h0 = arrays.clearance_m[i]
+        gaps.append(math.pi * rp * h0**3 / (6.0 * mu * lgap) * (1.0 + 1.5 * e * e))
+    th = np.linspace(0.0, 2.0 * math.pi, int(angle_points), endpoint=False)
+    frac_a: list[float] = []
+    frac_b: list[float] = []
+    for i in range(n):
+        phi = th + 2.0 * math.pi * i / n
+        for s0, s1, out in ((L.SA0, L.SA1, frac_a), (L.SB0, L.SB1, frac_b)):
+            area = kidney_slot_area_m2(
+                phi, prm[s0], prm[s1], prm[L.PORT_W], prm[L.SLOT_AREA], prm[L.GROOVE_ANG],
+                prm[L.GROOVE_AREA],
+            )  # fmt: skip
+            out.append(float(np.mean(np.asarray(area) > 0.0)))
+    return LeakageConductances(
+        piston_gap_m3_s_pa=tuple(float(g) for g in gaps),
+        chamber_land_m3_s_pa=tuple(float(prm[L.SF_CH] * land) for _ in range(n)),
+        port_case_land_m3_s_pa=float(prm[L.SF_PC] * land),
+        port_port_land_m3_s_pa=float(prm[L.SF_PP] * land),
+        port_a_fraction=tuple(frac_a),
+        port_b_fraction=tuple(frac_b),
+        viscosity_pa_s=mu,
+        film_m=float(h),
+    )

@@ -33,10 +33,10 @@ def test_writer_error_keeps_old_file(tmp_path):
 def test_full_disk_is_one_line_and_keeps_old_file(tmp_path):
     target = tmp_path / "run.mcap"
     target.write_text("old")
-    with pytest.raises(OutputError, match=r"run\.mcap: cannot write \(No space left on device\)"):
-        with atomic_output(target) as tmp:
-            tmp.write_text("half")
-            raise OSError(errno.ENOSPC, "No space left on device")
+    full = r"run\.mcap: cannot write \(No space left on device\)"
+    with pytest.raises(OutputError, match=full), atomic_output(target) as tmp:
+        tmp.write_text("half")
+        raise OSError(errno.ENOSPC, "No space left on device")
     assert target.read_text() == "old"
     assert [p.name for p in tmp_path.iterdir()] == ["run.mcap"]
 

@@ -91,3 +91,26 @@ def test_message_typo_lists_database_messages(tmp_path: Path) -> None:
     )
     with pytest.raises(ConfigError, match=r"did you mean Std\?.*has: Std, Ext, Never"):
         replay(_twin_log(tmp_path, 5), cmap)
+
+
+def test_wrapped_angle_is_resampled_through_the_wrap(tmp_path: Path) -> None:
+    # A shaft at 10 rev/s logged in [0, 2 pi) every 1 ms (the shipped DBC's Position signal,
+    # degrees), resampled at a rate that puts output instants between the samples across
+    # every wrap. The true angle at any instant is 2 pi * 10 * t mod 2 pi.
+    from .conftest import eha_run
+
+    run = eha_run(n=1000)
+    data = run.data.copy()
+    data["shaft_angle_rad"] = np.mod(2 * np.pi * 10.0 * data["time_s"], 2 * np.pi)
+    from pumpfdi.replay import write_log
+    from pumpfdi.run import Run
+
+    write_log(Run(data, {}), tmp_path / "a.blf")
+    back = read_log(tmp_path / "a.blf", "eha-can-example", rate_hz=1370.0)
+    t = back.time_s
+    want = np.mod(2 * np.pi * 10.0 * t, 2 * np.pi)
+    err = np.abs((back["shaft_angle_rad"] - want + np.pi) % (2 * np.pi) - np.pi)
+    # Bound: the DBC step of Position (0.00549 deg = 9.6e-5 rad) plus linear interpolation of
+    # a straight line (exact); straight across the wrap the error would reach ~3 rad.
+    assert np.nanmax(err) < 2e-4
+    assert np.all((back["shaft_angle_rad"] >= 0) & (back["shaft_angle_rad"] < 2 * np.pi))

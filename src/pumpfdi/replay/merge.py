@@ -13,6 +13,10 @@ does not depend on the window length:
   (``"reject"``); the samples of several files are merged in time order;
 - repeated time stamps with the same value are removed (counted); with another value the
   first is kept (counted as conflicting);
+- angle channels (SI unit rad, e.g. ``shaft_angle_rad``) are unwrapped before resampling (each
+  step taken modulo one turn into [-pi, pi), continued across windows) and wrapped into
+  [0, 2 pi) after, so an angle logged in [0, 2 pi) is interpolated from 6.2 rad to 0.1 rad
+  through 2 pi, not back through pi (numpy.unwrap; NaN samples are skipped, not propagated);
 - the sample period is the median of the channel's first intervals: those ending within
   :data:`LEAD_S` of its first sample (at most :data:`PERIOD_INTERVALS` of them); intervals
   above :data:`DROP_PERIODS` periods count ``round(dt / period) - 1`` dropped frames, intervals
@@ -36,6 +40,7 @@ is what PlotJuggler/asammdf show between samples; resampling far below a channel
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 from typing import Final, Literal
 
@@ -44,6 +49,7 @@ import numpy.typing as npt
 
 from pumpfdi.errors import InputError
 from pumpfdi.replay.report import ChannelReport
+from pumpfdi.run import channel_unit, is_channel
 
 NonMonotonic = Literal["sort", "reject"]
 Array = npt.NDArray[np.float64]
@@ -133,9 +139,12 @@ class ChannelState:
     _last_in: dict[int, float] = field(default_factory=dict)
     _stat_from: float | None = None  # last sample whose interval statistics are counted
     held_pending: int = 0
+    angle: bool = False  # unwrap before resampling, wrap after (module docstring)
+    _turns: float = math.nan  # last unwrapped angle committed [rad]
 
     def __post_init__(self) -> None:
         self.report = ChannelReport(self.channel, "")
+        self.angle = is_channel(self.channel) and channel_unit(self.channel) == "rad"
 
     @property
     def held(self) -> int:
@@ -227,6 +236,8 @@ class ChannelState:
                 order = np.argsort(t, kind="stable")
                 t, v = t[order], v[order]
             t, v = self._dedupe(t, v)
+            if self.angle:
+                v = self._unwrap(v)
             if self.first_s is None:
                 self.first_s = float(t[0])
             self.report.samples += int(t.size)
@@ -234,6 +245,20 @@ class ChannelState:
             self.v = np.concatenate((self.v, v)) if self.v.size else v
         self._fix_period(horizon_s, final)
         self._count_intervals()
+
+    def _unwrap(self, v: Array) -> Array:
+        ok = np.flatnonzero(np.isfinite(v))
+        if not ok.size:
+            return v
+        out = v.copy()
+        seq = v[ok]
+        if math.isfinite(self._turns):
+            seq = np.unwrap(np.concatenate(([self._turns], seq)))[1:]
+        else:
+            seq = np.unwrap(seq)
+        out[ok] = seq
+        self._turns = float(seq[-1])
+        return out
 
     def _dedupe(self, t: Array, v: Array) -> tuple[Array, Array]:
         if t.size < 2:
@@ -327,6 +352,8 @@ class ChannelState:
                 for j in np.flatnonzero(dt > GAP_PERIODS * period)
             ]
         out = resample(Clean(self.t, self.v, period, gaps), grid)
+        if self.angle:
+            out = np.mod(out, 2.0 * np.pi)
         self.report.output_nan += int(np.isnan(out).sum())
         if grid.size and self.period_s is not None and self.t.size > 1:
             j = int(np.searchsorted(self.t, grid[-1], side="right")) - 1

@@ -1,8 +1,24 @@
 """Unit conversion at the edges, and the closed table of name suffixes.
 
 pumpfdi computes in SI. Non-SI units (bar, rpm, L/min, degC, mm, ...) appear only in parameter
-files, channel maps, CLI options and plots, and are converted here, through one table, on entry
-and on exit (STYLE.md section 3).
+files, channel maps, CLI options and plots, and are converted here on entry and on exit
+(STYLE.md section 3).
+
+Two layers, one answer per unit string (:func:`conversion`):
+
+- ``UNITS``: the exact table of the units pumpfdi's own files use (and their common spellings
+  in ``_ALIASES``), so parameter files and shipped maps convert with the factors written here;
+- anything else (the spellings of other people's logs and databases: ``lbf*in``, ``degF``,
+  ``kPa``, ``gpm``, ``rev/min``, ``in/s``, ``ft*lbf``, ``inHg``, ...) is parsed by pint
+  (pint.UnitRegistry, the CODATA/NIST definitions it ships) and checked dimensionally against
+  the SI unit the caller expects. Angles are dimensionless to pint, so a unit converting to an
+  angle (``rad``, ``rad/s``) must name one (``deg``, ``rev``, ``rpm``, ``rad``): ``Hz`` or
+  ``1/s`` is refused for a shaft speed instead of being taken as rad/s.
+
+Gauge pressures (``psig``, ``barg``, ``kPag``, ``bar(g)``, ``psi g``) convert to absolute by
+adding an ambient reference (:data:`P_ATM_PA`, the standard atmosphere, unless the caller gives
+the rig's own, e.g. a channel map's ``ambient``). An unknown or dimensionally wrong unit raises
+:class:`~pumpfdi.errors.ConfigError` listing the close matches.
 
 ``SUFFIX_UNITS`` is the closed table of boundary-name suffixes. It extends STYLE.md's table with
 the suffixes the physics needs and STYLE.md's list lacks (velocity ``_m_s``, acceleration
@@ -14,8 +30,12 @@ the suffixes the physics needs and STYLE.md's list lacks (velocity ``_m_s``, acc
 
 from __future__ import annotations
 
+import difflib
 import math
-from typing import Final
+import re
+from dataclasses import dataclass
+from functools import lru_cache
+from typing import Any, Final
 
 import numpy as np
 import numpy.typing as npt
@@ -169,6 +189,17 @@ UNITS: Final[dict[str, tuple[str, float, float]]] = {
 _ALIASES: Final[dict[str, str]] = {
     "l/min": "L/min",
     "lpm": "L/min",
+    "LPM": "L/min",
+    "l/s": "L/s",
+    "F": "degF",
+    "deg F": "degF",
+    "deg C": "degC",
+    "degrees": "deg",
+    "°": "deg",
+    "RPM": "rpm",
+    "rev/min": "rpm",
+    "r/min": "rpm",
+    "GPM": "gpm",
     "°C": "degC",
     "C": "degC",
     "°F": "degF",
@@ -183,6 +214,173 @@ _ALIASES: Final[dict[str, str]] = {
 }
 
 
+#: Standard atmosphere, the default ambient reference of gauge pressures (ISO 2533). [Pa]
+P_ATM_PA: Final = 101325.0
+
+_GAUGE: Final = re.compile(r"^(?P<base>.+?)\s*(\(g\)|\(gauge\)|\s+gauge|\s+g|g)$")
+_GAUGE_BASES: Final = ("psi", "bar", "mbar", "kPa", "MPa", "Pa", "inHg", "inH2O")
+
+#: SI units a pint-parsed unit may convert to (first match of dimensionality wins).
+_SI_PLAIN: Final = (
+    "Pa", "m", "m2", "m3", "m3/s", "s", "K", "N", "N m", "W", "kg", "kg/m3",
+    "Pa s", "m2/s", "m/s", "m/s2", "1/s", "1/Pa", "1/K", "kg m2", "N/m", "1",
+)  # fmt: skip
+_SI_ANGLE: Final = ("rad", "rad/s", "rad/s2", "m3/rad")
+_ANGLE_WORDS: Final = ("radian", "degree", "revolution", "turn", "arcminute", "arcsecond", "rpm")
+
+
+@dataclass(frozen=True)
+class Conversion:
+    """How a unit converts to SI: ``si = value * scale + offset`` (plus the ambient pressure for
+    a gauge unit).
+
+    Parameters
+    ----------
+    unit : str
+        The unit as given.
+    si : str
+        The SI unit it converts to (the bracket spelling of ``SUFFIX_UNITS``).
+    scale : float
+        Factor to SI. [-]
+    offset : float
+        Offset in SI (temperatures). [-]
+    gauge : bool
+        A gauge pressure (relative to ambient).
+    """
+
+    unit: str
+    si: str
+    scale: float
+    offset: float = 0.0
+    gauge: bool = False
+
+    def to_si(self, value: Any, ambient_pa: float | None = None) -> Any:
+        """Values in this unit to SI (gauge: plus ``ambient_pa``, default :data:`P_ATM_PA`)."""
+        out = np.asarray(value, dtype=np.float64) * self.scale + self.offset
+        if self.gauge:
+            out = out + (P_ATM_PA if ambient_pa is None else ambient_pa)
+        return out
+
+    def from_si(self, value: Any, ambient_pa: float | None = None) -> Any:
+        """Inverse of :meth:`to_si`."""
+        v = np.asarray(value, dtype=np.float64)
+        if self.gauge:
+            v = v - (P_ATM_PA if ambient_pa is None else ambient_pa)
+        return (v - self.offset) / self.scale
+
+
+@lru_cache(maxsize=1)
+def _registry() -> Any:
+    import pint
+
+    ureg: Any = pint.UnitRegistry()
+    ureg.define("rev = revolution")
+    ureg.define("gpm = gallon / minute")
+    ureg.define("cfm = foot ** 3 / minute")
+    return ureg
+
+
+def _pint_conversion(text: str, want: str | None) -> Conversion:
+    import pint
+
+    ureg = _registry()
+    try:
+        q = ureg.Quantity(1.0, text)
+    except (pint.errors.PintError, AttributeError, TypeError, ValueError, SyntaxError,
+            AssertionError, KeyError, IndexError) as exc:  # fmt: skip
+        raise ConfigError(f"unknown unit {text!r}{_close(text)}") from exc
+    names = str(q.units)
+    angular = any(w in names for w in _ANGLE_WORDS)
+    candidates = [want] if want is not None else list(_SI_ANGLE if angular else _SI_PLAIN)
+    for si in candidates:
+        target = ureg.Quantity(1.0, _PINT_SI.get(si, si))
+        if q.dimensionality != target.dimensionality:
+            continue
+        if si in _SI_ANGLE and not angular:
+            raise ConfigError(
+                f"unit {text!r} names no angle: it cannot give {si} (write deg, rev, rpm or rad"
+                f"{', e.g. rpm or rev/s for a shaft speed' if si == 'rad/s' else ''})"
+            )
+        one = q.to(target.units)
+        zero = ureg.Quantity(0.0, text).to(target.units)
+        offset = float(zero.magnitude)
+        return Conversion(text, si, float(one.magnitude) - offset, offset)
+    if want is not None:
+        raise ConfigError(
+            f"unit {text!r} ({q.units:~}) does not convert to {want} (dimension "
+            f"{q.dimensionality}){_of(want)}"
+        )
+    raise ConfigError(f"unit {text!r} ({q.units:~}) converts to no SI unit pumpfdi uses")
+
+
+#: Our SI spellings that pint reads differently.
+_PINT_SI: Final = {"N m": "N*m", "Pa s": "Pa*s", "kg m2": "kg*m**2", "1": "dimensionless",
+                   "m3/(s Pa)": "m**3/s/Pa"}  # fmt: skip
+
+
+def _of(si: str) -> str:
+    units = [k for k, v in UNITS.items() if v[0] == si]
+    if si == "Pa":
+        units += ["psig", "barg"]
+    return f" (units of {si}: {', '.join(units)}, ...)" if units else ""
+
+
+def _close(text: str) -> str:
+    known = sorted({*UNITS, *_ALIASES, "psig", "barg", "kPag", "lbf*in", "ft*lbf", "in/s",
+                    "rev/s", "inHg", "gal/min"} - {"", text})  # fmt: skip
+    close = difflib.get_close_matches(text, known, n=4, cutoff=0.5)
+    return f" (close: {', '.join(close)})" if close else ""
+
+
+@lru_cache(maxsize=1024)
+def conversion(unit: str, want_si: str | None = None) -> Conversion:
+    """How ``unit`` converts to SI (the table first, then pint; module docstring).
+
+    Parameters
+    ----------
+    unit : str
+        Unit as written in a file, database or option (``"bar"``, ``"lbf*in"``, ``"psig"``).
+    want_si : str or None
+        The SI unit the caller needs (e.g. a channel's); a unit of another dimension fails.
+
+    Returns
+    -------
+    Conversion
+        SI unit, scale, offset, gauge flag.
+
+    Raises
+    ------
+    ConfigError
+        Unknown unit (with close matches) or a dimension other than ``want_si``.
+
+    Examples
+    --------
+    >>> c = conversion("lbf*in", "N m")
+    >>> round(c.scale, 9)
+    0.112984829
+    >>> float(conversion("psig", "Pa").to_si(0.0))
+    101325.0
+    >>> float(conversion("degF").to_si(212.0))
+    373.15
+    """
+    text = unit.strip()
+    m = _GAUGE.match(text)
+    if m and text not in UNITS and text not in _ALIASES:
+        base = m.group("base").strip()
+        if base in _GAUGE_BASES:
+            c = conversion(base, want_si)
+            if c.si != "Pa":
+                raise ConfigError(f"gauge unit {unit!r}: {base} is not a pressure")
+            return Conversion(unit, c.si, c.scale, c.offset, gauge=True)
+    key = _ALIASES.get(text, text)
+    if key in UNITS:
+        si, scale, offset = UNITS[key]
+        if want_si is not None and si != want_si:
+            raise ConfigError(f"unit {unit!r} converts to {si}, not {want_si}{_of(want_si)}")
+        return Conversion(unit, si, scale, offset)
+    return _pint_conversion(text, want_si)
+
+
 def canonical_unit(unit: str) -> str:
     """The canonical spelling of an edge unit.
 
@@ -194,18 +392,18 @@ def canonical_unit(unit: str) -> str:
     Returns
     -------
     str
-        The key of ``UNITS``.
+        The key of ``UNITS`` for the table's units, else the unit as pint reads it.
 
     Raises
     ------
     ConfigError
-        If the unit is not in the table.
+        If the unit is unknown (listing close matches).
     """
     key = _ALIASES.get(unit.strip(), unit.strip())
-    if key not in UNITS:
-        known = ", ".join(sorted(UNITS))
-        raise ConfigError(f"unknown unit {unit!r} (known: {known})")
-    return key
+    if key in UNITS:
+        return key
+    conversion(unit)  # raises for an unknown unit
+    return unit.strip()
 
 
 def si_unit(unit: str) -> str:
@@ -223,10 +421,10 @@ def si_unit(unit: str) -> str:
 
     Examples
     --------
-    >>> si_unit("rpm")
-    'rad/s'
+    >>> si_unit("rpm"), si_unit("kPa")
+    ('rad/s', 'Pa')
     """
-    return UNITS[canonical_unit(unit)][0]
+    return conversion(unit).si
 
 
 def to_si(value: npt.ArrayLike, unit: str) -> npt.NDArray[np.float64] | float:
@@ -251,8 +449,7 @@ def to_si(value: npt.ArrayLike, unit: str) -> npt.NDArray[np.float64] | float:
     >>> round(to_si(40.0, "degC"), 2)
     313.15
     """
-    _, scale, offset = UNITS[canonical_unit(unit)]
-    out = np.asarray(value, dtype=np.float64) * scale + offset
+    out = np.asarray(conversion(unit).to_si(value), dtype=np.float64)
     return float(out) if out.ndim == 0 else out
 
 
@@ -276,6 +473,5 @@ def from_si(value: npt.ArrayLike, unit: str) -> npt.NDArray[np.float64] | float:
     >>> round(from_si(1047.1975511965977, "rpm"), 6)
     10000.0
     """
-    _, scale, offset = UNITS[canonical_unit(unit)]
-    out = (np.asarray(value, dtype=np.float64) - offset) / scale
+    out = np.asarray(conversion(unit).from_si(value), dtype=np.float64)
     return float(out) if out.ndim == 0 else out

@@ -65,7 +65,7 @@ BAD = {
         "drift[0].end: 900 is outside the bounds (0, 500] um",
     ),
     "unit of another quantity": ('unit = "um"', 'unit = "bar"', "drift[0].unit"),
-    "unknown unit": ('unit = "um"', 'unit = "furlong"', "drift[0].unit"),
+    "unknown unit": ('unit = "um"', 'unit = "florp"', "drift[0].unit"),
     "unknown law": ('law = "linear"', 'law = "sigmoid"', "drift[0].law"),
     "step beyond severity 1": ('law = "linear"', 'law = "step"\nat = 1.5', "drift[0].at"),
     "negative exponential rate": (

@@ -45,9 +45,9 @@ def test_every_shipped_map_loads_and_matches_the_dbc(name: str, path: Path) -> N
         ),
         (
             entry(unit="rpm"),
-            r"channel\[0\] \(p_a_pa\): unit 'rpm' converts to rad/s, but p_a_pa is in Pa",
+            r"channel\[0\] \(p_a_pa\): unit 'rpm' converts to rad/s, not Pa \(units of Pa: Pa, kPa",
         ),
-        (entry(unit="furlong"), r"unknown unit 'furlong'"),
+        (entry(unit="florp"), r"unknown unit 'florp'"),
         (entry(colour="red"), r"channel\[0\]\.colour.*(Extra inputs|extra)"),
         (entry(source="can"), r"source 'can' needs message"),
         (entry(source="mcap", message="/t", signal="a..b"), r"not a field path"),

@@ -233,6 +233,7 @@ def _stream(plan: _Plan, sink: Any, progress: bool, settings: StreamSettings) ->
         stream.finish(report, used, sources)
         if fallback:
             report.notes.append(fallback)
+        report.notes.extend(plan.cmap.notes)
         _check_missing(plan, used, report)
     except BaseException:
         sink.abort()

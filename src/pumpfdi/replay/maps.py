@@ -50,7 +50,7 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_valida
 
 from pumpfdi.errors import ConfigError, PumpfdiError, where
 from pumpfdi.run import channel_unit, is_channel
-from pumpfdi.units import UNITS, canonical_unit
+from pumpfdi.units import conversion
 
 Source = Literal["can", "mcap", "table", "mdf"]
 
@@ -62,7 +62,11 @@ _TOKEN_RX: Final = re.compile(r"([^.\[\]]+)|\[(\d+)\]")
 
 
 def _unit_si(unit: str) -> str:
-    return UNITS[canonical_unit(unit)][0]
+    return conversion(unit).si
+
+
+#: Time sources of an MCAP entry besides a field path (``time`` key).
+MCAP_TIMES: Final = ("log_time", "publish_time")
 
 
 class MapMeta(BaseModel):
@@ -105,11 +109,25 @@ class MapEntry(BaseModel):
     frame_id: int | None = Field(default=None, ge=0, le=0x1FFFFFFF)
     bus: int | str | None = None
 
+    ambient_pa: float | None = Field(default=None, gt=0.0)
+    time: str = "log_time"
+    time_unit: str | None = None
+
     @field_validator("channel")
     @classmethod
     def _canonical(cls, value: str) -> str:
         if not is_channel(value):
-            raise ValueError(f"{value!r} is not a canonical channel (pumpfdi.run.CHANNELS)")
+            import difflib
+
+            from pumpfdi.run import CHANNEL_PATTERNS, CHANNELS
+
+            names = [c for c in CHANNELS if c != "time_s"]
+            close = difflib.get_close_matches(value, names, n=3, cutoff=0.5)
+            hint = f"did you mean {', '.join(close)}? " if close else ""
+            raise ValueError(
+                f"{value!r} is not a canonical channel ({hint}known: {', '.join(names)}, "
+                f"patterns {', '.join(CHANNEL_PATTERNS)}; docs/channel-maps.md)"
+            )
         return value
 
     @field_validator("scale", "offset")
@@ -121,15 +139,27 @@ class MapEntry(BaseModel):
 
     @model_validator(mode="after")
     def _consistent(self) -> MapEntry:
-        try:
-            si = _unit_si(self.unit)
-        except PumpfdiError as exc:
-            raise ValueError(str(exc)) from None
         want = channel_unit(self.channel)
-        if si != want:
+        try:
+            conv = conversion(self.unit, want)
+        except PumpfdiError as exc:
+            raise ValueError(f"{exc}; {self.channel} is in {want}") from None
+        if self.ambient_pa is not None and not conv.gauge:
             raise ValueError(
-                f"unit {self.unit!r} converts to {si}, but {self.channel} is in {want}"
+                f"ambient_pa applies to gauge units (psig, barg, kPag), not {self.unit!r}"
             )
+        if self.source != "mcap" and (self.time != "log_time" or self.time_unit is not None):
+            raise ValueError("time and time_unit apply to source 'mcap' only (tables: meta)")
+        if self.time not in MCAP_TIMES and not _PATH_RX.match(self.time):
+            raise ValueError(
+                f"time {self.time!r} is not log_time, publish_time or a field path like "
+                "header.stamp"
+            )
+        if self.time_unit is not None:
+            if self.time in MCAP_TIMES:
+                raise ValueError(f"time_unit applies to a time field, not to {self.time}")
+            if conversion(self.time_unit).si != "s":
+                raise ValueError(f"time_unit {self.time_unit!r} is not a unit of time")
         if self.scale == 0.0:
             raise ValueError("scale must not be 0")
         if self.source in ("can", "mcap") and not self.message:
@@ -158,8 +188,9 @@ class MapEntry(BaseModel):
         ndarray
             Values in the channel's SI unit. [-]
         """
-        _, k, b = UNITS[canonical_unit(self.unit)]
-        return (np.asarray(raw, dtype=np.float64) * self.scale + self.offset) * k + b
+        conv = conversion(self.unit, channel_unit(self.channel))
+        value = np.asarray(raw, dtype=np.float64) * self.scale + self.offset
+        return np.asarray(conv.to_si(value, self.ambient_pa), dtype=np.float64)
 
     def from_si(self, value_si: npt.ArrayLike) -> npt.NDArray[np.float64]:
         """Inverse of :meth:`to_si` (SI values to raw source values, used by the writers).
@@ -174,8 +205,9 @@ class MapEntry(BaseModel):
         ndarray
             Raw source values. [-]
         """
-        _, k, b = UNITS[canonical_unit(self.unit)]
-        return ((np.asarray(value_si, dtype=np.float64) - b) / k - self.offset) / self.scale
+        conv = conversion(self.unit, channel_unit(self.channel))
+        value = np.asarray(conv.from_si(value_si, self.ambient_pa), dtype=np.float64)
+        return (value - self.offset) / self.scale
 
 
 class _MapFile(BaseModel):
@@ -186,6 +218,13 @@ class _MapFile(BaseModel):
 
     @model_validator(mode="after")
     def _unique(self) -> _MapFile:
+        tables = any(e.source == "table" for e in self.channel)
+        for key in ("time_column", "time_unit"):
+            if key in self.meta.model_fields_set and not tables:
+                raise ValueError(
+                    f"meta.{key} applies to table sources only and this map has none (for an "
+                    "MCAP topic's clock set time = 'publish_time' or a field path per channel)"
+                )
         seen: dict[str, int] = {}
         for i, entry in enumerate(self.channel):
             if entry.channel in seen:
@@ -224,6 +263,18 @@ class ChannelMap:
     def by_source(self, source: Source) -> list[tuple[int, MapEntry]]:
         """The ``(index, entry)`` pairs reading from ``source``."""
         return [(i, e) for i, e in enumerate(self.entries) if e.source == source]
+
+    @property
+    def notes(self) -> list[str]:
+        """What a replay should say about the map itself (assumed references)."""
+        out = []
+        for i, e in enumerate(self.entries):
+            if e.ambient_pa is None and conversion(e.unit).gauge:
+                out.append(
+                    f"{self.label(i)}: gauge unit {e.unit!r} referenced to the standard "
+                    "atmosphere, 101325 Pa (set ambient_pa to the rig's ambient pressure)"
+                )
+        return out
 
     @property
     def sources(self) -> set[str]:

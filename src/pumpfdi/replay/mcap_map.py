@@ -17,6 +17,7 @@ from pumpfdi.errors import ConfigError, PumpfdiError, where
 from pumpfdi.replay.maps import ChannelMap
 from pumpfdi.replay.report import FileReport
 from pumpfdi.replay.series import CHUNK, Buffer
+from pumpfdi.units import conversion
 
 
 def _mcap() -> Any:
@@ -148,6 +149,37 @@ def read_mcap(path: str | PathLike[str], channel_map: ChannelMap) -> McapRead:
     return McapRead(buffers, report)
 
 
+def _clock(entry: Any, mcap_io: Any) -> Any:
+    """The time-stamp function of a map entry (``time`` key): message -> seconds."""
+    if entry.time == "log_time":
+        return lambda m: m.log_time_ns * 1e-9
+    if entry.time == "publish_time":
+        return lambda m: m.publish_time_ns * 1e-9
+    getter = mcap_io.field_getter(entry.time)
+    scale = None if entry.time_unit is None else conversion(entry.time_unit, "s").scale
+
+    def field_time(m: Any) -> float:
+        v = getter(m.message)
+        if isinstance(v, dict):  # ROS 2 builtin_interfaces/Time (sec, nanosec), ROS 1 secs/nsecs
+            sec = v.get("sec", v.get("secs"))
+            nsec = v.get("nanosec", v.get("nsecs", 0))
+            if isinstance(sec, (int, float)) and isinstance(nsec, (int, float)):
+                return float(sec) + float(nsec) * 1e-9
+            raise ConfigError(
+                f"time field {entry.time!r} is a message without sec/nanosec "
+                f"(has: {', '.join(map(str, v))})"
+            )
+        if isinstance(v, bool) or not isinstance(v, (int, float)):
+            raise ConfigError(f"time field {entry.time!r} holds {v!r:.40}, not a number")
+        if scale is None:
+            raise ConfigError(
+                f"time field {entry.time!r} is a number: give time_unit (s, ms, us or ns)"
+            )
+        return float(v) * scale
+
+    return field_time
+
+
 def iter_mcap(
     path: str | PathLike[str], channel_map: ChannelMap, report: FileReport
 ) -> Iterator[tuple[float, dict[int, tuple[Any, Any]]]]:
@@ -201,6 +233,7 @@ def iter_mcap(
                 out[i] = (s.t_s, s.values)
         return out
 
+    clocks = {i: _clock(e, mcap_io) for i, e in entries}
     for msg in mcap_io.iter_mcap_messages(p, topics, rep):
         n += 1
         t = msg.log_time_ns * 1e-9
@@ -211,6 +244,7 @@ def iter_mcap(
         for i, getter, buf in getters.get(msg.topic, ()):
             try:
                 value = getter(msg.message)
+                ts = clocks[i](msg)
             except PumpfdiError as exc:
                 missing[i] = missing.get(i, 0) + 1
                 first_error.setdefault(i, str(exc))
@@ -221,7 +255,7 @@ def iter_mcap(
                 bad_type[i] = bad_type.get(i, 0) + 1
                 first_error.setdefault(i, f"value {value!r:.60} is not a number")
                 continue
-            buf.t.append(t)
+            buf.t.append(ts)
             buf.v.append(x)
         if not n % CHUNK:
             report.records = n
@@ -247,8 +281,62 @@ def iter_mcap(
         yield t, last
 
 
+def _schema_units(schema: Any) -> dict[str, str]:
+    """Field path -> unit from a JSON Schema (``unit`` key or ``[unit]`` in a description)."""
+    import json
+    import re
+
+    out: dict[str, str] = {}
+    if schema is None or getattr(schema, "encoding", "") != "jsonschema":
+        return out
+    try:
+        doc = json.loads(bytes(schema.data))
+    except (ValueError, UnicodeDecodeError):
+        return out
+
+    def walk(node: Any, prefix: str) -> None:
+        if not isinstance(node, dict):
+            return
+        for name, sub in (node.get("properties") or {}).items():
+            path = f"{prefix}.{name}" if prefix else str(name)
+            if isinstance(sub, dict):
+                unit = sub.get("unit")
+                if unit is None:
+                    m = re.search(r"\[([^\]]+)\]\s*$", str(sub.get("description", "")))
+                    unit = m.group(1) if m else None
+                if unit:
+                    out[path] = str(unit)
+                walk(sub, path)
+
+    walk(doc, "")
+    return out
+
+
+def _leaves(message: Any, prefix: str = "") -> list[tuple[str, str, Any]]:
+    """(path, type, sample) of a decoded message's leaves (long arrays as ``field[...]``)."""
+    if isinstance(message, dict):
+        out: list[tuple[str, str, Any]] = []
+        for k, v in message.items():
+            out.extend(_leaves(v, f"{prefix}.{k}" if prefix else str(k)))
+        return out
+    if isinstance(message, (list, tuple)):
+        if len(message) > _MAX_LISTED_ITEMS:
+            return [(f"{prefix}[...]", f"array[{len(message)}]", message[0] if message else None)]
+        out = []
+        for k, v in enumerate(message):
+            out.extend(_leaves(v, f"{prefix}[{k}]"))
+        return out
+    kind = type(message).__name__
+    return [(prefix, kind, message)]
+
+
 def inspect_lines(path: str | PathLike[str]) -> list[str]:
-    """Topics of an MCAP file (encoding, schema, counts, time span) as text lines.
+    """Topics of an MCAP file with their fields, metadata and attachments, as text lines.
+
+    Per topic: encoding, schema, message count, time span and rate; then each field as a map's
+    ``signal`` writes it (``a.b[0].c``), its type, the unit the schema states (JSON Schema
+    ``unit`` or a trailing ``[unit]`` in the description), and a sample value from the first
+    message. Then the Metadata records and attachments.
 
     Parameters
     ----------
@@ -263,9 +351,23 @@ def inspect_lines(path: str | PathLike[str]) -> list[str]:
     mcap_io = _mcap()
     rows = mcap_io.inspect_mcap(path)
     out = [f"{path}: MCAP, {len(rows)} topic(s)"]
+    wanted = [r.topic for r in rows if r.decodable and r.message_count]
+    first: dict[str, Any] = {}
+    rep = mcap_io.McapReadReport()
+    try:
+        for msg in mcap_io.iter_mcap_messages(path, wanted, rep):
+            first.setdefault(msg.topic, msg.message)
+            if len(first) == len(set(wanted)):
+                break
+    except PumpfdiError as exc:
+        out.append(f"  note: fields not listed ({exc})")
+    units = _units_by_topic(path)
     for r in rows:
         if r.first_log_time_ns is not None and r.last_log_time_ns is not None:
+            span_s = (r.last_log_time_ns - r.first_log_time_ns) * 1e-9
             span = f"{r.first_log_time_ns * 1e-9:.6f}..{r.last_log_time_ns * 1e-9:.6f} s"
+            if r.message_count > 1 and span_s > 0:
+                span += f", {(r.message_count - 1) / span_s:.4g} Hz"
         else:
             span = "no messages"
         note = f"  ({r.note})" if r.note else ""
@@ -274,4 +376,58 @@ def inspect_lines(path: str | PathLike[str]) -> list[str]:
             f"  {r.topic:32s} {r.message_encoding}/{r.schema_encoding} {r.schema_name} "
             f"x{r.message_count}  {span}{flag}{note}"
         )
+        sample = first.get(r.topic)
+        if sample is None:
+            continue
+        u = units.get(r.topic, {})
+        for fpath, kind, value in _leaves(sample):
+            shown = f"{value!r:.40}" if not isinstance(value, (bytes, bytearray)) else "<bytes>"
+            unit = f"  [{u[fpath]}]" if fpath in u else ""
+            out.append(f"      {fpath:40s} {kind:8s} e.g. {shown}{unit}")
+    for name, md in rep.metadata.items():
+        keys = ", ".join(f"{k}={v!r:.30}" for k, v in list(md.items())[:8])
+        out.append(f"  metadata {name!r}: {keys}")
+    for name, media, size in _attachments(path, rep):
+        out.append(f"  attachment {name!r} ({media or 'no media type'}, {size} B)")
     return out
+
+
+def _units_by_topic(path: str | PathLike[str]) -> dict[str, dict[str, str]]:
+    from pumpfdi.replay.mcap_report import McapReadReport
+    from pumpfdi.replay.mcap_scan import McapFile, check_file
+
+    rep = McapReadReport()
+    size = check_file(path)
+    with Path(path).open("rb") as fh:
+        mf = McapFile(fh, size, rep, False)
+        try:
+            mf.read_header()
+            summary, _ = mf.read_summary()
+        except PumpfdiError:
+            return {}
+        if summary is None:
+            return {}
+        return {
+            ch.topic: _schema_units(summary.schemas.get(ch.schema_id))
+            for ch in summary.channels.values()
+        }
+
+
+def _attachments(path: str | PathLike[str], rep: Any) -> list[tuple[str, str, int]]:
+    from pumpfdi.replay.mcap_report import McapReadReport
+    from pumpfdi.replay.mcap_scan import McapFile, check_file
+
+    found = list(rep.attachments)
+    if found:
+        return found
+    size = check_file(path)
+    with Path(path).open("rb") as fh:
+        mf = McapFile(fh, size, McapReadReport(), False)
+        try:
+            mf.read_header()
+            summary, _ = mf.read_summary()
+        except PumpfdiError:
+            return found
+        if summary is not None:
+            return [(a.name, a.media_type, int(a.data_size)) for a in summary.attachment_indexes]
+    return found

@@ -70,6 +70,7 @@ class McapReadReport:
     lost: list[LostData] = field(default_factory=list)
     undecoded: dict[str, UndecodedTopic] = field(default_factory=dict)
     metadata: dict[str, dict[str, str]] = field(default_factory=dict)
+    attachments: list[tuple[str, str, int]] = field(default_factory=list)  # name, media, bytes
 
     @property
     def messages_lost(self) -> int | None:

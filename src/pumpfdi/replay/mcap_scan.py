@@ -188,6 +188,16 @@ class McapFile:
             md = Metadata.read(_stream(body))
             self.report.metadata[md.name] = dict(md.metadata)
 
+    def _attachment(self, body: bytes) -> None:
+        """Note an Attachment record (name, media type, size) in the report."""
+        try:
+            from mcap.records import Attachment
+
+            a = Attachment.read(_stream(body))
+            self.report.attachments.append((a.name, a.media_type, len(a.data)))
+        except Exception:  # a damaged attachment: not a message, nothing to recover
+            self.report.attachments.append(("(unreadable attachment)", "", len(body)))
+
     def _chunk_messages(self, body: bytes, offset: int, partial: bool) -> list[RawMessage]:
         """Messages of one Chunk record body (registering its schemas/channels), file order."""
         try:
@@ -462,6 +472,8 @@ class McapFile:
                 else:
                     report.chunks_read += 1
                     yield from msgs
+            elif op == 0x09:
+                self._attachment(body)
             elif op in (0x03, 0x04, 0x0C):
                 try:
                     self._register(op, body)

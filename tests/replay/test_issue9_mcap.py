@@ -79,9 +79,9 @@ def test_numeric_time_field_needs_a_unit(tmp_path: Path) -> None:
 
 
 def test_meta_time_column_in_an_mcap_map_is_an_error(tmp_path: Path) -> None:
-    with pytest.raises(ConfigError, match="meta.time_column applies to table sources only"):
+    with pytest.raises(ConfigError, match=r"meta\.time_column applies to table sources only"):
         read_log(_rig_mcap(tmp_path / "rig.mcap"), _map(tmp_path, "", 'time_column = "t"\n'))
-    with pytest.raises(ConfigError, match="Extra inputs are not permitted|not permitted"):
+    with pytest.raises(ConfigError, match=r"not permitted"):
         parse_map('[meta]\nid = "x"\nschema_version = 1\nclock = "publish"\n'
                   '[[channel]]\nchannel = "p_a_pa"\nsource = "table"\nsignal = "p"\n'
                   'unit = "bar"\n')  # fmt: skip

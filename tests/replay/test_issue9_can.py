@@ -114,3 +114,26 @@ def test_wrapped_angle_is_resampled_through_the_wrap(tmp_path: Path) -> None:
     # a straight line (exact); straight across the wrap the error would reach ~3 rad.
     assert np.nanmax(err) < 2e-4
     assert np.all((back["shaft_angle_rad"] >= 0) & (back["shaft_angle_rad"] < 2 * np.pi))
+
+
+def test_wrong_byte_order_is_reported_as_implausible(tmp_path: Path) -> None:
+    # The ECU sends A little-endian (raw 0x0180 = 384 = 38.4 bar at 0.1 bar/bit); the rig's
+    # DBC declares it big-endian (@0), so the bytes 80 01 read as 0x8001 = 32769 = 3276.9 bar.
+    dbc = tmp_path / "swapped.dbc"
+    dbc.write_text(
+        'VERSION ""\nNS_ :\nBS_:\nBU_: ECU\nBO_ 256 P: 2 ECU\n'
+        ' SG_ A : 7|16@0+ (0.1,0) [0|6553.5] "bar" ECU\n'
+    )
+    frames = [(k * 1e-3, 0x100, False, (0x0180).to_bytes(2, "little")) for k in range(50)]
+    log = candump(tmp_path / "p.log", frames)
+    cmap = tmp_path / "m.toml"
+    cmap.write_text(
+        '[meta]\nid = "s"\nschema_version = 1\ndbc = "swapped.dbc"\n[[channel]]\n'
+        'channel = "p_a_pa"\nsource = "can"\nmessage = "P"\nsignal = "A"\nunit = "bar"\n'
+    )
+    run, report = replay(log, cmap)
+    ch = report.channels[0]
+    # 0x8001 * 0.1 bar = 3276.9 bar = 3.2769e8 Pa, above the 1000 bar (1e8 Pa) bound
+    assert ch.implausible == 50
+    assert ch.implausible_max == pytest.approx(3.2769e8)
+    assert "outside the physical bounds" in "\n".join(report.lines())

@@ -70,6 +70,37 @@ PERIOD_INTERVALS: Final = 10_000
 
 _EMPTY: Final = np.empty(0)
 
+#: Physical bounds of canonical channels (SI): values outside are counted per channel, so a
+#: database with the wrong byte order, scale or unit does not pass silently. Pressures are
+#: absolute (>= 0, vacuum) and below 1000 bar (an aerospace EHA's rating is 207-350 bar,
+#: SAE AS5440); fluid temperature 200-450 K (hydraulic fluids' service range is about
+#: -54..+135 degC, MIL-PRF-83282/5606); shaft speed below 50 000 rpm (EHA pumps run up to
+#: ~20 000 rpm, 003 Fig. 6-7 use 8000-10366 rpm).
+PLAUSIBLE: Final[dict[str, tuple[float, float]]] = {
+    "p_a_pa": (0.0, 1e8),
+    "p_b_pa": (0.0, 1e8),
+    "p_acc_pa": (0.0, 1e8),
+    "p_case_pa": (0.0, 1e8),
+    "temp_fluid_k": (200.0, 450.0),
+    "shaft_speed_rad_s": (-50_000 * 2 * np.pi / 60, 50_000 * 2 * np.pi / 60),
+}
+_CHAMBER: Final = (0.0, 1e8)
+
+
+def plausible_range(channel: str) -> tuple[float, float] | None:
+    """Physical bounds of a channel in SI (:data:`PLAUSIBLE`), ``None`` when unbounded.
+
+    Examples
+    --------
+    >>> plausible_range("temp_fluid_k")
+    (200.0, 450.0)
+    """
+    if channel in PLAUSIBLE:
+        return PLAUSIBLE[channel]
+    if channel.startswith("p_chamber_"):
+        return _CHAMBER
+    return None
+
 
 class LateSample(Exception):
     """A sample arrived for a time the stream has already committed (disorder beyond the margin)."""
@@ -144,6 +175,7 @@ class ChannelState:
 
     def __post_init__(self) -> None:
         self.report = ChannelReport(self.channel, "")
+        self.bounds = plausible_range(self.channel)
         self.angle = is_channel(self.channel) and channel_unit(self.channel) == "rad"
 
     @property
@@ -176,6 +208,21 @@ class ChannelState:
         if bad_t.any():
             raise InputError(f"{self.label}: {int(bad_t.sum())} time stamp(s) are NaN or inf")
         rep = self.report
+        if self.bounds is not None:
+            lo, hi = self.bounds
+            with np.errstate(invalid="ignore"):
+                out = (v < lo) | (v > hi)
+            k = int(out.sum())
+            if k:
+                rep.implausible += k
+                lo_v, hi_v = float(np.min(v[out])), float(np.max(v[out]))
+                rep.implausible_min = (
+                    lo_v if rep.implausible_min is None else min(rep.implausible_min, lo_v)
+                )
+                rep.implausible_max = (
+                    hi_v if rep.implausible_max is None else max(rep.implausible_max, hi_v)
+                )
+                rep.bounds = (lo, hi)
         rep.nan += int(np.isnan(v).sum())
         inf = np.isinf(v)
         n_inf = int(inf.sum())

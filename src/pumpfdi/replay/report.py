@@ -153,6 +153,10 @@ class ChannelReport:
     gap_count: int = 0
     dropped_frames: int = 0
     output_nan: int = 0
+    implausible: int = 0
+    implausible_min: float | None = None
+    implausible_max: float | None = None
+    bounds: tuple[float, float] | None = None
 
     def lines(self) -> list[str]:
         """Human-readable summary lines."""
@@ -179,6 +183,14 @@ class ChannelReport:
             out.append(f"  {self.gap_count} gap(s) left NaN in the output: {shown}{more}")
         if self.output_nan:
             out.append(f"  {self.output_nan} output sample(s) NaN (no data there)")
+        if self.implausible and self.bounds is not None:
+            lo, hi = self.bounds
+            seen_lo, seen_hi = self.implausible_min or 0.0, self.implausible_max or 0.0
+            out.append(
+                f"  {self.implausible} sample(s) outside the physical bounds {lo:.6g}..{hi:.6g} "
+                f"(SI; seen {seen_lo:.6g}..{seen_hi:.6g}): check the "
+                "database's byte order, scale and the map's unit/offset (gauge vs absolute)"
+            )
         return out
 
 
@@ -192,6 +204,7 @@ class ReplayReport:
     rate_hz: float | None = None
     rate_note: str = ""
     start_time_s: float | None = None
+    time_jumps: list[tuple[float, float]] = field(default_factory=list)
     notes: list[str] = field(default_factory=list)
 
     def lines(self) -> list[str]:

@@ -43,6 +43,7 @@ from pumpfdi.errors import InputError, PumpfdiError, where
 from pumpfdi.replay.inputs import collect_warnings, warning_notes
 from pumpfdi.replay.maps import ChannelMap
 from pumpfdi.replay.merge import (
+    GAP_PERIODS,
     LEAD_S,
     ChannelState,
     LateSample,
@@ -64,6 +65,16 @@ MARGIN_S: Final = 1.0
 MAX_HELD: Final = 4_000_000
 #: Output bytes per Parquet row group (float64 rows, at least 256 rows). [-]
 GROUP_BYTES: Final = 8 << 20
+#: Output rows resampled and written per block (bounds memory whatever a window spans). [-]
+MAX_ROWS: Final = 262_144
+#: Shortest time jump: no channel has a sample for this long (and every channel's gap rule
+#: agrees), so the output clock skips the span instead of writing NaN rows across it. [s]
+JUMP_S: Final = 1.0
+#: Several inputs whose samples lie this far apart have different clocks (an error naming
+#: --align / --offset-s), not one recording with a time jump. [s]
+FILES_APART_S: Final = 86_400.0
+#: Time jumps listed in the report (all are counted). [-]
+MAX_JUMPS_KEPT: Final = 20
 
 
 @dataclass
@@ -228,6 +239,8 @@ class Stream:
         self.e_prev = -math.inf
         self.rows = 0
         self.g_last = math.nan
+        self.jumps: list[tuple[float, float]] = []
+        self.jump_count = 0
 
     def _pull(self, src: Source) -> None:
         batch = src.next_batch()
@@ -344,21 +357,77 @@ class Stream:
             self.e_prev = e
         else:
             rate = self.rate
-            check_size(int(np.floor((self.latest - t0) * rate + 1e-9)) + 1, self.latest - t0, rate)
             if final:
                 k_hi = int(np.floor((t_max - t0) * rate + 1e-9)) + 1
             else:
                 k_hi = max(self.k_next, int(np.floor((e - t0) * rate)) + 2)
-            grid = t0 + np.arange(self.k_next, k_hi, dtype=np.float64) / rate
+            k = self.k_next
+            for a, b in self._gaps(states, t0 + k / rate, t0 + k_hi / rate):
+                k_a = min(k_hi, int(np.floor((a - t0) * rate + 1e-9)) + 1)  # rows up to a
+                k = self._write_rows(sink, t0, rate, k, k_a, e, final)
+                if k < k_a:  # the window ends before the jump: take it up next time
+                    break
+                k = max(k, int(np.ceil((b - t0) * rate - 1e-9)))
+                self._jump(a, b)
+            else:
+                k = self._write_rows(sink, t0, rate, k, k_hi, e, final)
+            self.k_next = k
+            return
+        self._write(sink, t0, grid)
+
+    def _write(self, sink: Sink, t0: float, grid: Array) -> None:
+        for k in range(0, grid.size, MAX_ROWS):  # bounded blocks, whatever the span
+            part = grid[k : k + MAX_ROWS]
+            check_size(self.rows + int(part.size), float(part[-1] - t0), self.rate or 0.0)
+            columns = [st.resample(part) for st in self.states.values()]
+            sink.write(part - t0, columns)
+            self.rows += int(part.size)
+            self.g_last = float(part[-1])
+
+    def _write_rows(
+        self, sink: Sink, t0: float, rate: float, k_lo: int, k_end: int, e: float, final: bool
+    ) -> int:
+        """Rows ``k_lo <= k < k_end`` of the fixed-rate clock (before ``e`` unless final);
+        returns the first row not written."""
+        k = k_lo
+        while k < k_end:
+            n = min(MAX_ROWS, k_end - k)
+            grid = t0 + np.arange(k, k + n, dtype=np.float64) / rate
             if not final:
                 grid = grid[grid < e]
-            self.k_next += grid.size
-        if not grid.size:
-            return
-        columns = [st.resample(grid) for st in states]
-        sink.write(grid - t0, columns)
-        self.rows += int(grid.size)
-        self.g_last = float(grid[-1])
+            if grid.size:
+                self._write(sink, t0, grid)
+            k += int(grid.size)
+            if grid.size < n:
+                break
+        return k
+
+    def _gaps(self, states: list[ChannelState], a: float, b: float) -> list[tuple[float, float]]:
+        """Spans inside ``[a, b)`` where no channel has a sample and every channel is in a gap
+        (longer than :data:`JUMP_S` and than each channel's gap rule): time jumps."""
+        periods = [st.period_s for st in states if st.period_s is not None]
+        jump = max([JUMP_S, *(GAP_PERIODS * p for p in periods if math.isfinite(p))])
+        parts = [st.t for st in states if st.t.size]
+        if not parts or b - a <= jump:
+            return []
+        t = np.unique(np.concatenate(parts))
+        t = t[(t >= a - jump) & (t <= b + jump)] if t.size > 2 else t
+        if t.size < 2:
+            return []
+        dt = np.diff(t)
+        return [(float(t[k]), float(t[k + 1])) for k in np.flatnonzero(dt > jump)
+                if t[k + 1] > a and t[k] < b]  # fmt: skip
+
+    def _jump(self, a: float, b: float) -> None:
+        if len(self.sources) > 1 and b - a > FILES_APART_S:
+            raise InputError(
+                f"replay: no sample in any channel from {a:.6f} to {b:.6f} s ({b - a:.6g} s) "
+                "between the inputs' clocks; if the sources' clocks differ use --align start or "
+                "--offset-s"
+            )
+        if len(self.jumps) < MAX_JUMPS_KEPT:
+            self.jumps.append((a, b))
+        self.jump_count += 1
 
     def finish(self, report: ReplayReport, used: list[int], files: list[Source]) -> None:
         """Fill the report's channels and clock (after :meth:`run`).
@@ -388,6 +457,18 @@ class Stream:
         else:
             report.rate_note = f"{self.rate:.6g} Hz, {self.note}"
         report.start_time_s = float(self.t0)
+        if self.jump_count:
+            shown = ", ".join(f"{a:.6f}..{b:.6f} s" for a, b in self.jumps)
+            more = (
+                f" (+{self.jump_count - len(self.jumps)} more)"
+                if self.jump_count > len(self.jumps)
+                else ""
+            )
+            report.notes.append(
+                f"{self.jump_count} time jump(s) with no sample in any channel, skipped by the "
+                f"output clock (not filled): {shown}{more} (source clock)"
+            )
+            report.time_jumps = list(self.jumps)
 
 
 def run_meta(channel_map: ChannelMap, report: ReplayReport, meta: dict[str, Any]) -> dict[str, Any]:

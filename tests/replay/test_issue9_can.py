@@ -131,7 +131,7 @@ def test_wrong_byte_order_is_reported_as_implausible(tmp_path: Path) -> None:
         '[meta]\nid = "s"\nschema_version = 1\ndbc = "swapped.dbc"\n[[channel]]\n'
         'channel = "p_a_pa"\nsource = "can"\nmessage = "P"\nsignal = "A"\nunit = "bar"\n'
     )
-    run, report = replay(log, cmap)
+    _, report = replay(log, cmap)
     ch = report.channels[0]
     # 0x8001 * 0.1 bar = 3276.9 bar = 3.2769e8 Pa, above the 1000 bar (1e8 Pa) bound
     assert ch.implausible == 50

@@ -27,33 +27,41 @@ described in :mod:`pumpfdi.replay.merge`.
 from __future__ import annotations
 
 import math
-from collections.abc import Iterator, Sequence
+from collections.abc import Sequence
 from dataclasses import dataclass, replace
 from os import PathLike
 from pathlib import Path
 from typing import Any, Literal
 
-from pumpfdi.errors import ConfigError, InputError, PumpfdiError, where
-from pumpfdi.replay.inputs import DB_SUFFIXES, check_file, log_kind, suffix
+from pumpfdi.atomic import atomic_output
+from pumpfdi.errors import ConfigError, InputError, OutputError, PumpfdiError, where
+from pumpfdi.replay.formats import (
+    LogFormat,
+    ReadContext,
+    all_formats,
+    inspect_format,
+    readers_for,
+    writer_for,
+)
+from pumpfdi.replay.inputs import DB_SUFFIXES, check_file, quiet_library
 from pumpfdi.replay.maps import ChannelMap, load_map, shipped_dbc, shipped_maps
 from pumpfdi.replay.merge import LateSample, NonMonotonic
 from pumpfdi.replay.report import FileReport, ReplayReport
 from pumpfdi.replay.stream import (
     WINDOW_S,
-    Batch,
     ParquetSink,
     RunCollector,
     Source,
     Stream,
     StreamSettings,
     run_meta,
-    whole,
 )
 from pumpfdi.run import Run
 
 __all__ = [
     "ChannelMap",
     "ReplayReport",
+    "default_map",
     "inspect_log",
     "load_map",
     "read_log",
@@ -66,33 +74,6 @@ __all__ = [
 
 Align = Literal["absolute", "start"]
 PathArg = str | PathLike[str]
-
-
-def _is_can_csv(p: Path) -> bool:
-    from pumpfdi.replay.can_io import csv_layout
-
-    return csv_layout(p) != "other"
-
-
-def _readers(p: Path, cmap: ChannelMap) -> list[str]:
-    """Which source kinds of the map read file ``p``."""
-    kind = log_kind(p)
-    want = cmap.sources
-    if kind == "can":
-        kinds = ["table"] if suffix(p) == ".csv" and not _is_can_csv(p) else ["can"]
-    elif kind == "mdf":
-        kinds = [k for k in ("can", "mdf") if k in want]
-    elif kind == "mcap":
-        kinds = ["mcap"]
-    else:
-        kinds = ["table"]
-    use = [k for k in kinds if k in want]
-    if not use:
-        raise ConfigError(
-            f"{where(p)}: the map {cmap.path} has no entries for this file "
-            f"({' or '.join(kinds) or kind} source; the map reads {', '.join(sorted(want))})"
-        )
-    return use
 
 
 def _plan(
@@ -127,9 +108,9 @@ def _plan(
     plan = []
     for p in files:
         check_file(p)
-        plan.append((p, _readers(p, cmap)))
+        plan.append((p, readers_for(p, cmap.sources, str(cmap.path))))
     database = None
-    if any("can" in kinds for _, kinds in plan):
+    if any(f.needs_database for _, fmts in plan for f in fmts):
         from pumpfdi.replay.can_io import load_database
 
         db_path = dbc or cmap.dbc_path()
@@ -149,7 +130,7 @@ class _Plan:
     """What to read with what (checked before any file is decoded)."""
 
     cmap: ChannelMap
-    files: list[tuple[Path, list[str]]]
+    files: list[tuple[Path, list[LogFormat]]]
     offsets: list[float]
     align: Align
     database: Any
@@ -159,49 +140,18 @@ class _Plan:
 
     def sources(self, progress: bool) -> list[Source]:
         out: list[Source] = []
-        for (p, kinds), offset in zip(self.files, self.offsets, strict=True):
-            for kind in kinds:
-                frep = FileReport(str(p), kind)
-                batches, capture = _batches(p, kind, self.cmap, self.database, progress, frep)
+        ctx = ReadContext(self.cmap, self.database, progress)
+        for (p, fmts), offset in zip(self.files, self.offsets, strict=True):
+            for fmt in fmts:
+                frep = FileReport(str(p), fmt.name)
+                batches = fmt.batches(p, ctx, frep)
+                capture = fmt.capture_warnings
                 out.append(Source(len(out), p.name, frep, batches, offset, self.align, capture))
         return out
 
     def candidates(self) -> list[int]:
-        kinds = {k for _, ks in self.files for k in ks}
+        kinds = {f.name for _, fs in self.files for f in fs}
         return [i for i, e in enumerate(self.cmap.entries) if e.source in kinds]
-
-
-def _batches(
-    p: Path, kind: str, cmap: ChannelMap, database: Any, progress: bool, frep: FileReport
-) -> tuple[Iterator[Batch], bool]:
-    """The reader of one file as batches, and whether the stream collects its warnings."""
-    if kind == "can":
-        from pumpfdi.replay.can_io import CanDatabase, CanDecoder
-
-        assert isinstance(database, CanDatabase)
-        return CanDecoder(database, cmap).iter_read(p, frep, progress), True
-    if kind == "mcap":
-        from pumpfdi.replay.mcap_map import iter_mcap
-
-        return iter_mcap(p, cmap, frep), True
-
-    def read() -> tuple[dict[int, tuple[Any, Any]], FileReport]:
-        got: Any
-        if kind == "mdf":
-            from pumpfdi.replay.mdf_io import read_mdf
-
-            got = read_mdf(p, cmap)
-        else:
-            from pumpfdi.replay.tables import read_table
-
-            got = read_table(p, cmap)
-        batch = {}
-        for i, buf in got.buffers.items():
-            s = buf.series(i, "")
-            batch[i] = (s.t_s, s.values)
-        return batch, got.report
-
-    return whole(read, frep), False
 
 
 def _stream(plan: _Plan, sink: Any, progress: bool, settings: StreamSettings) -> ReplayReport:
@@ -349,15 +299,17 @@ def replay_to_parquet(
     if target.is_dir():
         raise PumpfdiError(f"{where(target)}: is a directory")
     if not target.parent.is_dir():
-        raise PumpfdiError(f"{where(target)}: cannot write (no folder {target.parent})")
+        raise OutputError(f"{where(target)}: cannot write (no folder {target.parent})")
     plan = _plan(paths, channel_map, dbc, rate_hz, offsets_s, align, non_monotonic)
-    sink = ParquetSink(target)
-    report = _stream(plan, sink, progress, _settings(window_s))
-    try:
-        sink.close(run_meta(plan.cmap, report, plan.meta))
-    except BaseException:
-        sink.abort()
-        raise
+    with atomic_output(target) as tmp:
+        sink = ParquetSink(tmp)
+        try:
+            report = _stream(plan, sink, progress, _settings(window_s))
+            sink.close(run_meta(plan.cmap, report, plan.meta))
+        except BaseException:
+            sink.abort()
+            tmp.with_name(tmp.name + ".cols").unlink(missing_ok=True)
+            raise
     return report
 
 
@@ -367,7 +319,7 @@ def _check_missing(plan: _Plan, used: list[int], report: ReplayReport) -> None:
     for i, e in enumerate(cmap.entries):
         if i in got:
             continue
-        files = [p.name for p, kinds in plan.files if e.source in kinds]
+        files = [p.name for p, fmts in plan.files if e.source in {f.name for f in fmts}]
         if not files:
             why = f"no {e.source} file among the inputs"
         elif e.source == "can":
@@ -522,38 +474,42 @@ def inspect_log(path: PathArg, dbc: PathArg | None = None, progress: bool = Fals
         from pumpfdi.replay.can_io import load_database
 
         return database_lines(load_database(p))
-    kind = log_kind(p)
     database = None
     if dbc is not None:
         from pumpfdi.replay.can_io import load_database
 
         database = load_database(dbc)
-    if kind == "can" and suffix(p) == ".csv" and not _is_can_csv(p):
-        kind = "table"
-    if kind == "can":
-        from pumpfdi.replay.can_inspect import inspect_can
+    with quiet_library():
+        return inspect_format(p).inspect(p, database, progress)
 
-        return inspect_can(p, database, progress).lines()
-    if kind == "mdf":
-        from pumpfdi.replay.can_inspect import inspect_can
-        from pumpfdi.replay.mdf_io import inspect_mdf, is_bus_log, open_mdf
 
-        lines = inspect_mdf(p)
-        mdf = open_mdf(p)
-        try:
-            bus = is_bus_log(mdf)
-        finally:
-            mdf.close()
-        if bus:
-            lines += inspect_can(p, database, progress).lines()
-        return lines
-    if kind == "mcap":
-        from pumpfdi.replay.mcap_map import inspect_lines
+def default_map(paths: PathArg | Sequence[PathArg]) -> str | None:
+    """The shipped map that replays these logs without ``--map`` (``None``: there is none).
 
-        return inspect_lines(p)
-    from pumpfdi.replay.tables import inspect_table
+    pumpfdi's own MCAP files (``pumpfdi convert``, Header profile ``pumpfdi``) take
+    ``pumpfdi-mcap-run``; CAN logs whose ids all belong to the shipped EHA DBC take
+    ``eha-can-example``. All files must agree.
 
-    return inspect_table(p)
+    Parameters
+    ----------
+    paths : path or sequence of paths
+        The logs.
+
+    Returns
+    -------
+    str or None
+        A shipped map id.
+    """
+    files = [Path(paths)] if isinstance(paths, (str, PathLike)) else [Path(x) for x in paths]
+    found = set()
+    for p in files:
+        check_file(p)
+        ids = {f.default_map(p) for f in all_formats() if f.claims(p)}
+        ids.discard(None)
+        if len(ids) != 1:
+            return None
+        found |= ids
+    return found.pop() if len(found) == 1 else None
 
 
 def write_log(
@@ -582,21 +538,9 @@ def write_log(
         What was written and left out.
     """
     out = Path(path)
-    s = out.suffix.lower()
     if out.is_dir():
         raise PumpfdiError(f"{where(out)}: is a directory")
-    if s in (".blf", ".asc"):
-        from pumpfdi.replay.can_write import write_can_log
-
-        return write_can_log(run, out, dbc, channel_map).lines()
-    if s == ".mcap":
-        from pumpfdi.replay.mcap_map import _mcap
-
-        written = _mcap().write_run_mcap(run, out)
-        return [
-            f"{written}: wrote {len(run.data)} messages on /pumpfdi/run, "
-            f"channels {', '.join(run.channels)}"
-        ]
-    raise PumpfdiError(
-        f"{where(out)}: cannot export to {s or '(no suffix)'!r} (use .mcap, .blf or .asc)"
-    )
+    fmt = writer_for(out)
+    with atomic_output(out) as tmp:
+        lines = fmt.write(run, tmp, dbc=dbc, channel_map=channel_map)
+    return [line.replace(str(tmp), str(out)) for line in lines]

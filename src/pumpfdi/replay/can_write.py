@@ -21,6 +21,9 @@ from pumpfdi.replay.inputs import one_line
 from pumpfdi.replay.maps import ChannelMap, load_map, shipped_dbc
 from pumpfdi.run import Run, channel_unit
 
+#: Latest absolute time a .blf/.asc header can carry (datetime's year 9999, Unix s). [s]
+_MAX_LOG_S = 253_402_300_799.0
+
 
 @dataclass
 class CanWriteReport:
@@ -191,6 +194,14 @@ def write_can_log(
             groups.append((msg, {mux_name: value}, plain + members))
     t = run.time_s
     t0 = float(run.meta.get("start_time_s", 0.0) or 0.0)
+    if n:
+        lo, hi = t0 + float(t[0]), t0 + float(t[-1])
+        if not (lo >= 0.0 and hi < _MAX_LOG_S):
+            raise PumpfdiError(
+                f"{where(out)}: the run's times reach {lo:.6g}..{hi:.6g} s (start_time_s "
+                f"{t0:.6g} + time_s); a {s} log stores absolute times from 1970 to year 9999 "
+                f"(0..{_MAX_LOG_S:.6g} s): check the Run's time_s/start_time_s"
+            )
     zero: set[str] = set()
     na_fill: set[str] = set()
     try:

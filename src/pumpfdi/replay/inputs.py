@@ -15,7 +15,7 @@ from collections.abc import Iterator
 from contextlib import contextmanager
 from os import PathLike
 from pathlib import Path
-from typing import Final, Literal
+from typing import Any, Final, Literal
 
 from pumpfdi.errors import InputError, where
 
@@ -95,20 +95,12 @@ def log_kind(path: Path) -> LogKind:
     --------
     >>> log_kind(Path("run.asc.gz")), log_kind(Path("bus.MF4"))
     ('can', 'mdf')
+
+    The formats and their suffixes are :mod:`pumpfdi.replay.formats`.
     """
-    s = suffix(path)
-    if s in CAN_SUFFIXES:
-        return "can"
-    if s in MDF_SUFFIXES:
-        return "mdf"
-    if s == ".mcap":
-        return "mcap"
-    if s in TABLE_SUFFIXES:
-        return "table"
-    known = ", ".join([*CAN_SUFFIXES, ".asc.gz", *MDF_SUFFIXES, ".mcap", *TABLE_SUFFIXES])
-    raise InputError(
-        f"{where(path)}: unsupported log format {s or '(no suffix)'!r} (known: {known})"
-    )
+    from pumpfdi.replay.formats import inspect_format
+
+    return inspect_format(path).name  # type: ignore[return-value]
 
 
 def one_line(exc: BaseException) -> str:
@@ -188,6 +180,35 @@ def collect_warnings(
                 lg.propagate = prop
             if not keep:
                 notes.extend(warning_notes(counts))
+
+
+@contextmanager
+def quiet_library() -> Iterator[None]:
+    """Keep third-party noise off the user's screen inside the block.
+
+    asammdf prints destructor tracebacks (``Exception ignored in ... __del__``) for objects of
+    a file it failed to open, through :data:`sys.unraisablehook`, and some libraries print to
+    stderr; inside the block such unraisable exceptions from third-party objects are dropped
+    (pumpfdi reports the failure itself, in one line) and garbage is collected before leaving.
+    """
+    import gc
+    import sys
+
+    previous = sys.unraisablehook
+
+    def hook(unraisable: Any) -> None:
+        obj = getattr(unraisable, "object", None)
+        module = getattr(obj, "__module__", "") or getattr(type(obj), "__module__", "")
+        if str(module).split(".")[0] in ("asammdf", "can", "cantools", "mcap"):
+            return
+        previous(unraisable)
+
+    sys.unraisablehook = hook
+    try:
+        yield
+    finally:
+        gc.collect()
+        sys.unraisablehook = previous
 
 
 def warning_notes(counts: dict[str, int]) -> list[str]:

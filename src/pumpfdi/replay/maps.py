@@ -162,13 +162,11 @@ class MapEntry(BaseModel):
                 raise ValueError(f"time_unit {self.time_unit!r} is not a unit of time")
         if self.scale == 0.0:
             raise ValueError("scale must not be 0")
-        if self.source in ("can", "mcap") and not self.message:
-            what = "CAN message name" if self.source == "can" else "MCAP topic"
-            raise ValueError(f"source {self.source!r} needs message (the {what})")
-        if self.source == "table" and self.message:
-            raise ValueError("source 'table' takes no message (the signal is the column)")
-        if self.source == "mcap" and not _PATH_RX.match(self.signal):
-            raise ValueError(f"signal {self.signal!r} is not a field path like a.b[0].c")
+        from pumpfdi.replay.formats import by_name  # each format checks its own entries
+
+        problem = by_name(self.source).check_entry(self)
+        if problem:
+            raise ValueError(problem)
         if self.frame_id is not None and self.source != "can":
             raise ValueError("frame_id applies to source 'can' only")
         if self.bus is not None and self.source != "can":

@@ -27,6 +27,8 @@ META_NAME: Final = "pumpfdi.run"
 #: ``run.meta`` key giving the run's start as nanoseconds since the Unix epoch (optional).
 START_KEY: Final = "start_time_ns"
 _SCHEMA_NAME: Final = "pumpfdi.RunSample"
+#: Log times must fit int64 ns here (numpy) and MCAP's uint64: the smaller bound. [-]
+_MAX_NS: Final = float(2**63 - 1)
 
 
 def _json_float(x: float) -> float | None:
@@ -101,9 +103,13 @@ def write_run_mcap(
     start = run.meta.get(START_KEY, 0)
     if not isinstance(start, int) or isinstance(start, bool):
         raise PumpfdiError(f"run meta {START_KEY}: must be an integer number of ns, got {start!r}")
-    t_ns = start + np.rint(run.time_s * 1e9).astype(np.int64)
-    if t_ns.size and int(t_ns.min()) < 0:
-        raise PumpfdiError(f"{where(out)}: log times before 0 ns (time_s < 0 and no {START_KEY})")
+    t = run.time_s
+    if t.size and not (start + t[0] * 1e9 >= 0 and start + t[-1] * 1e9 < _MAX_NS):
+        raise PumpfdiError(
+            f"{where(out)}: the run's times {t[0]:.6g}..{t[-1]:.6g} s (+ {START_KEY} {start} ns) "
+            f"do not fit MCAP's unsigned 64-bit nanosecond log times (0..{_MAX_NS / 1e9:.6g} s)"
+        )
+    t_ns = start + np.rint(t * 1e9).astype(np.int64)
     compression = CompressionType.NONE
     for kind, mod in ((CompressionType.ZSTD, "zstandard"), (CompressionType.LZ4, "lz4.frame")):
         try:

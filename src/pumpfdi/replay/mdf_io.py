@@ -1,8 +1,10 @@
 """ASAM MDF (``.mf4``, ``.mdf``) signal channels via asammdf, and MDF inspection.
 
-Library: asammdf reads the file lazily, one channel at a time (``MDF.get``), so only the mapped
-channels are loaded. Time stamps are absolute: the file's ``start_time`` (Unix seconds) plus the
-channel group's master channel, so an MDF file aligns with CAN logs of the same recording.
+Library: asammdf reads the file lazily, one channel and one block of records at a time
+(``MDF.get`` with ``record_offset``/``record_count``), so only the mapped channels are loaded
+and memory does not grow with the file (:func:`iter_mdf`). Time stamps are absolute: the file's
+``start_time`` (Unix seconds) plus the channel group's master channel, so an MDF file aligns
+with CAN logs of the same recording.
 Bus-logging files (a ``CAN_DataFrame`` group, e.g. CANedge) are decoded through the CAN path
 (python-can's ``MF4Reader`` + a DBC) when the map has ``source = "can"`` entries.
 
@@ -12,17 +14,19 @@ group in ``message``: its index (``"2"``) or its acquisition name.
 
 from __future__ import annotations
 
+import contextlib
+from collections.abc import Iterator
 from dataclasses import dataclass
 from os import PathLike
 from pathlib import Path
-from typing import Any
+from typing import Any, Final
 
 import numpy as np
 
 from pumpfdi.errors import ConfigError, InputError, where
-from pumpfdi.replay.inputs import check_file, collect_warnings, one_line
+from pumpfdi.replay.inputs import check_file, collect_warnings, one_line, quiet_library
 from pumpfdi.replay.maps import ChannelMap
-from pumpfdi.replay.report import FileReport
+from pumpfdi.replay.report import Damage, FileReport
 from pumpfdi.replay.series import Buffer
 
 
@@ -47,10 +51,20 @@ def open_mdf(path: str | PathLike[str]) -> Any:
     from asammdf import MDF
 
     p = check_file(path)
-    try:
-        return MDF(str(p))
-    except Exception as exc:  # asammdf raises MdfException, struct.error, ...
-        raise InputError(f"{where(p)}: not a readable MDF file ({one_line(exc)})") from exc
+    with quiet_library():
+        try:
+            return MDF(str(p))
+        except Exception as exc:  # asammdf raises MdfException, struct.error, ...
+            reason = one_line(exc)
+        # the failed object is freed here (no traceback keeps it), its destructor's noise
+        # is dropped by quiet_library
+    raise InputError(f"{where(p)}: not a readable MDF file ({reason})")
+
+
+def close_mdf(mdf: Any) -> None:
+    """Close an MDF file without asammdf's destructor noise on a damaged file."""
+    with quiet_library(), contextlib.suppress(Exception):  # damaged: nothing more to lose
+        mdf.close()
 
 
 def _start_s(mdf: Any) -> float:
@@ -87,7 +101,7 @@ class MdfRead:
 
 
 def read_mdf(path: str | PathLike[str], channel_map: ChannelMap, offset_s: float = 0.0) -> MdfRead:
-    """Read the ``source = "mdf"`` entries of a map from an MDF file.
+    """Read the ``source = "mdf"`` entries of a map from an MDF file (all in memory).
 
     Parameters
     ----------
@@ -102,6 +116,63 @@ def read_mdf(path: str | PathLike[str], channel_map: ChannelMap, offset_s: float
     -------
     MdfRead
         One buffer per entry found and the report.
+    """
+    report = FileReport(str(path), "mdf")
+    buffers: dict[int, Buffer] = {}
+    for _, batch in iter_mdf(path, channel_map, report):
+        for i, (t, v) in batch.items():
+            buffers.setdefault(i, Buffer()).extend(t + offset_s, v)
+    return MdfRead(buffers, report)
+
+
+#: Records read per channel group and step (bounded memory whatever the file size). [-]
+RECORDS: Final = 65_536
+
+
+def _locate(mdf: Any, name: str, group: int | None, label: str, p: Path) -> tuple[int, int]:
+    where_ = [gi for gi in mdf.whereis(name) if group is None or gi[0] == group]
+    if not where_:
+        import difflib
+
+        names = sorted({ch.name for g in mdf.groups for ch in g.channels})
+        close = difflib.get_close_matches(name, names, n=3, cutoff=0.5)
+        hint = f"did you mean {', '.join(close)}? " if close else ""
+        raise ConfigError(f"{label}: {p}: no channel {name!r} ({hint}{len(names)} channels)")
+    if len(where_) > 1:
+        groups = ", ".join(str(g) for g, _ in where_)
+        raise ConfigError(
+            f"{label}: {p}: channel {name!r} is in several groups ({groups}): set message to "
+            "the group index or name"
+        )
+    return int(where_[0][0]), int(where_[0][1])
+
+
+def iter_mdf(
+    path: str | PathLike[str], channel_map: ChannelMap, report: FileReport
+) -> Iterator[tuple[float, dict[int, tuple[Any, Any]]]]:
+    """Stream the ``source = "mdf"`` entries of a map from an MDF file, record block by block.
+
+    Each channel group holding a mapped channel is read :data:`RECORDS` records at a time
+    (asammdf ``get_master`` / ``get`` with ``record_offset`` and ``record_count``), always
+    advancing the group that is furthest behind in time, so memory is bounded by one step of
+    each group, not by the file. A part of a group that cannot be read is recorded in
+    ``report.damage`` (records lost, time span) and the reader goes on after it; a group that
+    ends before the record count its header declares (a truncated file) is reported the same.
+
+    Parameters
+    ----------
+    path : str or path
+        The MDF file.
+    channel_map : ChannelMap
+        The map.
+    report : FileReport
+        Filled as the file is read.
+
+    Yields
+    ------
+    tuple
+        The least time reached by the groups still being read and, per entry, new
+        ``(time, value)`` arrays (source values, absolute time). [s]
 
     Raises
     ------
@@ -109,40 +180,92 @@ def read_mdf(path: str | PathLike[str], channel_map: ChannelMap, offset_s: float
         If a required channel or group is missing or ambiguous (naming the map entry).
     """
     p = Path(path)
-    report = FileReport(str(p), "mdf")
-    buffers: dict[int, Buffer] = {}
     mdf = open_mdf(p)
     try:
-        with collect_warnings(report.notes):
-            start = _start_s(mdf)
-            mapped: set[str] = set()
-            for i, e in channel_map.by_source("mdf"):
-                label = channel_map.label(i)
-                group = _group(mdf, e.message, label, p)
-                try:
-                    sig = mdf.get(e.signal, group=group)
-                except Exception as exc:  # MdfException: missing or several occurrences
-                    if e.required or "ultiple" in str(exc):
-                        raise ConfigError(f"{label}: {p}: {one_line(exc)}") from None
-                    continue
-                samples = np.asarray(sig.samples)
-                if samples.dtype.kind not in "biuf":
-                    raise InputError(
-                        f"{label}: {p}: channel {e.signal!r} holds {samples.dtype} values, "
-                        "not numbers"
+        start = _start_s(mdf)
+        plan: dict[int, list[tuple[int, int, str]]] = {}
+        for i, e in channel_map.by_source("mdf"):
+            label = channel_map.label(i)
+            group = _group(mdf, e.message, label, p)
+            try:
+                g, idx = _locate(mdf, e.signal, group, label, p)
+            except ConfigError:
+                if e.required:
+                    raise
+                continue
+            plan.setdefault(g, []).append((i, idx, e.signal))
+        state: dict[int, list[float]] = {
+            g: [0, int(mdf.groups[g].channel_group.cycles_nr), -np.inf] for g in plan
+        }
+        while True:
+            live = [g for g, st in state.items() if st[0] < st[1]]
+            if not live:
+                break
+            g = min(live, key=lambda x: state[x][2])
+            off, total = int(state[g][0]), int(state[g][1])
+            n = min(RECORDS, total - off)
+            batch: dict[int, tuple[Any, Any]] = {}
+            try:
+                with collect_warnings(report.notes, limit=5):
+                    t = np.asarray(
+                        mdf.get_master(g, record_offset=off, record_count=n), dtype=np.float64
                     )
-                t = np.asarray(sig.timestamps, dtype=np.float64) + start + offset_s
-                buf = Buffer()
-                buf.extend(t, samples.astype(np.float64))
-                buffers[i] = buf
-                mapped.add(e.signal)
-                report.records += int(samples.size)
-                if t.size:
-                    report.t_first_s = min(report.t_first_s or t[0], float(t[0]))
-                    report.t_last_s = max(report.t_last_s or t[-1], float(t[-1]))
+                    for i, idx, name in plan[g]:
+                        sig = mdf.get(name, group=g, index=idx, record_offset=off,
+                                      record_count=n)  # fmt: skip
+                        v = np.asarray(sig.samples)
+                        if v.dtype.kind not in "biuf":
+                            raise ConfigError(
+                                f"{channel_map.label(i)}: {p}: channel {name!r} holds "
+                                f"{v.dtype} values, not numbers"
+                            )
+                        batch[i] = (t[: v.size] + start, v.astype(np.float64))
+            except ConfigError:
+                raise
+            except Exception as exc:  # asammdf / numpy errors on a damaged block
+                report.damage.append(
+                    Damage(
+                        f"group {g}: records {off}..{off + n - 1} unreadable ({one_line(exc)})",
+                        None,
+                        None,
+                        None,
+                        n,
+                        report.t_last_s,
+                    )
+                )
+                state[g][0] = off + n
+                continue
+            state[g][0] = off + n
+            if t.size < n:  # fewer records than the group declares: the rest is missing
+                lost = total - off - int(t.size)
+                report.damage.append(
+                    Damage(
+                        f"group {g}: {total} records declared, only {off + t.size} "
+                        "readable (file cut or damaged)",
+                        None,
+                        None,
+                        None,
+                        lost,
+                        float(t[-1] + start) if t.size else report.t_last_s,
+                    )
+                )
+                state[g][0] = total
+            if t.size:
+                t_abs = t + start
+                report.records += int(t.size)
+                first, last = float(t_abs[0]), float(t_abs[-1])
+                report.t_first_s = (
+                    first if report.t_first_s is None else min(report.t_first_s, first)
+                )
+                report.t_last_s = last if report.t_last_s is None else max(report.t_last_s, last)
+                state[g][2] = last
+                for d in report.damage:
+                    if d.t_after_s is None and d.frames_lost is not None and d.t_before_s != last:
+                        d.t_after_s = first
+            reached = min((st[2] for st in state.values() if st[0] < st[1]), default=np.inf)
+            yield (float(reached) if np.isfinite(reached) else (report.t_last_s or 0.0)), batch
     finally:
-        mdf.close()
-    return MdfRead(buffers, report)
+        close_mdf(mdf)
 
 
 def inspect_mdf(path: str | PathLike[str]) -> list[str]:
@@ -184,6 +307,6 @@ def inspect_mdf(path: str | PathLike[str]) -> list[str]:
                     unit = getattr(ch, "unit", "") or ""
                     out.append(f"      {ch.name:32s} {unit}")
     finally:
-        mdf.close()
+        close_mdf(mdf)
     out.extend(f"  note: {n}" for n in notes)
     return out

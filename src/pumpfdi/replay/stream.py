@@ -20,8 +20,9 @@ Two things stop streaming; the replay then runs again with the whole log as one 
 - more than ``max_held`` samples waiting (a channel whose samples are so sparse that its
   next sample is far ahead).
 
-CAN logs (python-can's ``LogReader`` is sequential) and MCAP files (log-time order) stream;
-CSV/Parquet tables and MDF files are read whole by their readers and enter as one batch.
+Every reader streams (:mod:`pumpfdi.replay.formats`): CAN logs (python-can's ``LogReader`` is
+sequential), MCAP files (log-time order), MDF files (record blocks per channel group) and
+CSV/Parquet tables (chunks, record batches).
 """
 
 from __future__ import annotations
@@ -30,7 +31,7 @@ import contextlib
 import json
 import math
 import os
-from collections.abc import Callable, Iterator
+from collections.abc import Iterator
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Final, Protocol
@@ -39,7 +40,8 @@ import numpy as np
 import numpy.typing as npt
 import pandas as pd
 
-from pumpfdi.errors import InputError, PumpfdiError, where
+from pumpfdi.errors import InputError
+from pumpfdi.replay.formats.base import Batch
 from pumpfdi.replay.inputs import collect_warnings, warning_notes
 from pumpfdi.replay.maps import ChannelMap
 from pumpfdi.replay.merge import (
@@ -54,8 +56,6 @@ from pumpfdi.replay.report import FileReport, ReplayReport
 from pumpfdi.run import Run
 
 Array = npt.NDArray[np.float64]
-#: A decoded batch: the source's time reached (its clock) and, per map entry, raw samples.
-Batch = tuple[float, dict[int, tuple[Array, Array]]]
 
 #: Log time the sources advance per step. [s]
 WINDOW_S: Final = 2.0
@@ -141,15 +141,6 @@ class Source:
         if shift:
             batch = {i: (t + shift, v) for i, (t, v) in batch.items()}
         return batch
-
-
-def whole(
-    read: Callable[[], tuple[dict[int, tuple[Array, Array]], FileReport]], report: FileReport
-) -> Iterator[Batch]:
-    """One batch from a reader that reads the whole file (tables, MDF); fills ``report``."""
-    batch, got = read()
-    vars(report).update(vars(got))
-    yield (got.t_last_s if got.t_last_s is not None else -math.inf), batch
 
 
 class Sink(Protocol):
@@ -546,22 +537,23 @@ class RunCollector:
 class ParquetSink:
     """Sink writing Parquet row groups (the layout :meth:`pumpfdi.Run.read_parquet` reads).
 
-    Rows go to ``<out>.partial`` and the file is renamed when complete. The Run metadata (the
-    report is only complete at the end) is written into the footer's key-value metadata under
-    ``pumpfdi`` when the file is closed; the Arrow schema is not stored (all columns are
-    float64), so readers take the footer's metadata as the schema metadata.
+    Rows go to ``path`` (the temporary file of :func:`pumpfdi.atomic.atomic_output`, renamed
+    over the target by the caller when complete). The Run metadata (the report is only complete
+    at the end) is written into the footer's key-value metadata under ``pumpfdi`` when the file
+    is closed; the Arrow schema is not stored (all columns are float64), so readers take the
+    footer's metadata as the schema metadata.
 
     Parameters
     ----------
     path : Path
-        The output ``.parquet`` file.
+        The ``.parquet`` file to fill.
     rows_per_group : int or None
         Rows buffered per row group; ``None``: :data:`GROUP_BYTES` worth. [-]
     """
 
     def __init__(self, path: Path, rows_per_group: int | None = None) -> None:
         self.path = path
-        self.tmp = path.with_name(path.name + ".partial")
+        self.tmp = path
         self.rows_per_group = rows_per_group
         self.names: list[str] = []
         self.pending: list[Array] = []
@@ -582,10 +574,7 @@ class ParquetSink:
         self.names = names
         if self.rows_per_group is None:
             self.rows_per_group = max(256, GROUP_BYTES // (8 * (len(names) + 1)))
-        try:
-            self.writer = pq.ParquetWriter(self.tmp, self._schema(names), store_schema=False)
-        except OSError as exc:
-            raise PumpfdiError(f"{where(self.path)}: cannot write ({exc})") from exc
+        self.writer = pq.ParquetWriter(self.tmp, self._schema(names), store_schema=False)
 
     def write(self, time_s: Array, columns: list[Array]) -> None:
         """Append rows (see :class:`Sink`). [s]"""
@@ -609,14 +598,14 @@ class ParquetSink:
         self.rows += block.shape[0]
 
     def abort(self) -> None:
-        """Close and delete the partial file."""
+        """Close the writer and empty the file (the caller's atomic output removes it)."""
         if self.writer is not None:
             with contextlib.suppress(Exception):  # a broken writer: the file goes anyway
                 self.writer.close()
             self.writer = None
         self.pending = []
-        if self.tmp.exists():
-            self.tmp.unlink()
+        with contextlib.suppress(OSError):
+            self.tmp.write_bytes(b"")
 
     def close(self, meta: dict[str, Any]) -> Path:
         """Finish the file with the metadata; drop columns not in ``keep`` (never had samples).
@@ -645,7 +634,7 @@ class ParquetSink:
             self.writer = None
             names = ["time_s", *(self.names[k] for k in keep)]
             src = pq.ParquetFile(self.tmp)
-            again = self.tmp.with_name(self.tmp.name + "2")
+            again = self.tmp.with_name(self.tmp.name + ".cols")
             w = pq.ParquetWriter(again, self._schema(names[1:]), store_schema=False)
             for g in range(src.num_row_groups):
                 w.write_table(src.read_row_group(g, columns=names))
@@ -653,5 +642,4 @@ class ParquetSink:
             w.close()
             src.close()
             os.replace(again, self.tmp)
-        os.replace(self.tmp, self.path)
         return self.path

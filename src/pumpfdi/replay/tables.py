@@ -10,6 +10,7 @@ number reads as NaN and is counted in the report.
 
 from __future__ import annotations
 
+import re
 from collections.abc import Iterator
 from dataclasses import dataclass
 from os import PathLike
@@ -23,7 +24,7 @@ import pandas as pd
 from pumpfdi.errors import ConfigError, InputError, where
 from pumpfdi.replay.inputs import check_file, collect_warnings, one_line, suffix
 from pumpfdi.replay.maps import TIME_COLUMNS, ChannelMap
-from pumpfdi.replay.report import FileReport
+from pumpfdi.replay.report import Damage, FileReport
 from pumpfdi.replay.series import Buffer
 from pumpfdi.units import to_si
 
@@ -121,7 +122,7 @@ class TableRead:
 def read_table(
     path: str | PathLike[str], channel_map: ChannelMap, offset_s: float = 0.0
 ) -> TableRead:
-    """Read the ``source = "table"`` entries of a map from a CSV or Parquet table.
+    """Read the ``source = "table"`` entries of a map from a CSV or Parquet table (in memory).
 
     Parameters
     ----------
@@ -136,6 +137,68 @@ def read_table(
     -------
     TableRead
         One buffer per table entry (source values, source clock + offset) and the report.
+    """
+    report = FileReport(str(path), "table")
+    buffers: dict[int, Buffer] = {}
+    for _, batch in iter_table(path, channel_map, report):
+        for i, (t, v) in batch.items():
+            buffers.setdefault(i, Buffer()).extend(t + offset_s, v)
+    return TableRead(buffers, report)
+
+
+def _parquet_chunks(p: Path, cols: list[str], report: FileReport) -> Iterator[pd.DataFrame]:
+    """Row groups of a Parquet file; a damaged row group is skipped and recorded."""
+    import pyarrow.parquet as pq
+
+    try:
+        pf = pq.ParquetFile(p)
+    except Exception as exc:
+        raise InputError(f"{where(p)}: not a readable Parquet file ({one_line(exc)})") from exc
+    meta = pf.metadata
+    for g in range(pf.num_row_groups):
+        try:
+            for batch in pf.iter_batches(batch_size=_ROWS, columns=cols, row_groups=[g]):
+                yield batch.to_pandas()
+        except Exception as exc:  # pyarrow raises several types for damaged pages
+            rg = meta.row_group(g)
+            col = rg.column(0)
+            offset = col.dictionary_page_offset or col.data_page_offset
+            report.damage.append(
+                Damage(
+                    f"Parquet row group {g} unreadable ({one_line(exc)})",
+                    int(offset),
+                    int(rg.total_byte_size),
+                    None,
+                    int(rg.num_rows),
+                    report.t_last_s,
+                )
+            )
+
+
+def iter_table(
+    path: str | PathLike[str], channel_map: ChannelMap, report: FileReport
+) -> Iterator[tuple[float, dict[int, tuple[Any, Any]]]]:
+    """Stream the ``source = "table"`` entries of a map from a CSV or Parquet table.
+
+    Reads only the time column and the mapped columns, :data:`_ROWS` rows at a time (CSV
+    chunks, Parquet record batches), so memory does not grow with the table. Damaged parts are
+    skipped and recorded in ``report.damage``: CSV lines with the wrong number of fields (line
+    number), Parquet row groups that fail to decode (byte offset, rows lost); text in a number
+    column reads as NaN (counted).
+
+    Parameters
+    ----------
+    path : str or path
+        ``.csv`` or ``.parquet`` table.
+    channel_map : ChannelMap
+        The map.
+    report : FileReport
+        Filled as the table is read.
+
+    Yields
+    ------
+    tuple
+        The last time read and, per entry, ``(time, value)`` arrays (source values). [s]
 
     Raises
     ------
@@ -143,52 +206,112 @@ def read_table(
         If a required column is missing (naming the map entry and the table).
     """
     p = check_file(path, "table")
-    report = FileReport(str(p), "table")
     columns = _columns(p)
     tcol = time_column(columns, channel_map, p)
     entries = channel_map.by_source("table")
-    buffers: dict[int, Buffer] = {}
+    want: dict[int, str] = {}
     for i, e in entries:
         if e.signal not in columns:
             if e.required:
+                import difflib
+
+                close = difflib.get_close_matches(e.signal, columns, n=3, cutoff=0.5)
+                hint = f"did you mean {', '.join(close)}? " if close else ""
                 raise ConfigError(
-                    f"{channel_map.label(i)}: column {e.signal!r} is not in {p} "
-                    f"(has: {', '.join(columns[:20])}{', ...' if len(columns) > 20 else ''})"
+                    f"{channel_map.label(i)}: column {e.signal!r} is not in {p} ({hint}"
+                    f"has: {', '.join(columns[:20])}{', ...' if len(columns) > 20 else ''})"
                 )
             continue
-        buffers[i] = Buffer()
-    wanted = sorted({channel_map.entries[i].signal for i in buffers})
+        want[i] = e.signal
+    wanted = sorted(set(want.values()))
     mapped = set(wanted) | {tcol}
     report.unmapped_signals = [c for c in columns if c not in mapped]
     nonnum: dict[str, int] = {}
-    rows = 0
-    first: float | None = None
-    last: float | None = None
-    with collect_warnings(report.notes):
-        for chunk in _chunks(p, [tcol, *wanted]):
-            t = _time_s(chunk[tcol], channel_map.meta.time_unit, p, tcol) + offset_s
-            if t.size:
-                first = float(t[0]) if first is None else first
-                last = float(t[-1])
-            rows += len(chunk)
-            values: dict[str, Any] = {}
-            for c in wanted:
-                col = chunk[c]
-                if not pd.api.types.is_numeric_dtype(col):
-                    num = pd.to_numeric(col, errors="coerce")
-                    lost = int((num.isna() & col.notna()).sum())
-                    if lost:
-                        nonnum[c] = nonnum.get(c, 0) + lost
-                    col = num
-                values[c] = col.to_numpy(dtype=np.float64, na_value=np.nan)
-            for i, buf in buffers.items():
-                buf.extend(t, values[channel_map.entries[i].signal])
-    report.records = rows
-    report.t_first_s, report.t_last_s = first, last
+    warned: list[str] = []
+    chunks = (
+        _csv_chunks(p, [tcol, *wanted], report)
+        if suffix(p) == ".csv"
+        else _parquet_chunks(p, [tcol, *wanted], report)
+    )
+    while True:
+        with collect_warnings(warned):
+            chunk = next(chunks, None)
+        if chunk is None:
+            break
+        t = _time_s(chunk[tcol], channel_map.meta.time_unit, p, tcol)
+        if t.size:
+            if report.t_first_s is None:
+                report.t_first_s = float(t[0])
+            report.t_last_s = float(t[-1])
+            for d in report.damage:
+                if d.t_after_s is None and d.frames_lost is not None:
+                    d.t_after_s = float(t[0])
+        report.records += len(chunk)
+        values: dict[str, Any] = {}
+        for c in wanted:
+            col = chunk[c]
+            if not pd.api.types.is_numeric_dtype(col):
+                num = pd.to_numeric(col, errors="coerce")
+                lost = int((num.isna() & col.notna()).sum())
+                if lost:
+                    nonnum[c] = nonnum.get(c, 0) + lost
+                col = num
+            values[c] = col.to_numpy(dtype=np.float64, na_value=np.nan)
+        bad_t = ~np.isfinite(t)
+        if bad_t.any():  # an unreadable time cell: the row has no instant
+            report.damage.append(
+                Damage(
+                    f"{int(bad_t.sum())} row(s) without a readable time",
+                    None,
+                    None,
+                    None,
+                    int(bad_t.sum()),
+                    report.t_first_s,
+                )
+            )
+            t = t[~bad_t]
+            values = {c: v[~bad_t] for c, v in values.items()}
+        yield (report.t_last_s or -np.inf), {i: (t, values[c]) for i, c in want.items()}
+    report.notes.extend(warned)
     report.notes.extend(
         f"column {c!r}: {k} non-numeric value(s) read as NaN" for c, k in nonnum.items()
     )
-    return TableRead(buffers, report)
+
+
+_BAD_LINE = re.compile(r"Skipping line (\d+): (.*)")
+
+
+def _csv_chunks(p: Path, cols: list[str], report: FileReport) -> Iterator[pd.DataFrame]:
+    """CSV chunks (pandas C parser); lines with the wrong number of fields are skipped and
+    recorded with their line numbers (pandas' ``on_bad_lines="warn"`` messages)."""
+    import warnings
+
+    try:
+        reader = pd.read_csv(
+            p, usecols=cols, chunksize=_ROWS, comment="#", on_bad_lines="warn",
+            encoding_errors="replace", low_memory=True,
+        )  # fmt: skip
+        while True:
+            with warnings.catch_warnings(record=True) as caught:
+                warnings.simplefilter("always")
+                chunk = next(reader, None)
+            for w in caught:
+                for m in _BAD_LINE.finditer(str(w.message)):
+                    report.damage.append(
+                        Damage(
+                            f"CSV line skipped: {m.group(2).strip()}",
+                            None,
+                            None,
+                            int(m.group(1)),
+                            1,
+                            report.t_last_s,
+                        )
+                    )
+            if chunk is None:
+                return
+            yield chunk
+    except Exception as exc:  # pandas raises several parser errors
+        raise InputError(f"{where(p)}: not a readable CSV table ({one_line(exc)})") from exc
 
 
 def inspect_table(path: str | PathLike[str]) -> list[str]:

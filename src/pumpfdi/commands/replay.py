@@ -16,7 +16,13 @@ def add_parser(sub: Any) -> None:
         help="replay logs (CAN+DBC, MDF, MCAP, CSV/Parquet) into a Run through a channel map",
         description=(
             "Read LOG files through a channel map into one Run (canonical channels, SI units) "
-            "and write it with --out; or list what a log holds with --inspect."
+            "and write it with --out; or list what a log holds with --inspect. The map format "
+            "(keys, units, gauge pressures, clocks, examples) is docs/channel-maps.md."
+        ),
+        epilog=(
+            "Without --map, pumpfdi's own logs replay with a shipped map: MCAP written by "
+            "'pumpfdi convert' (pumpfdi-mcap-run) and CAN logs of the shipped EHA DBC "
+            "(eha-can-example)."
         ),
     )
     p.add_argument("logs", nargs="+", metavar="LOG", help="log or table file(s)")
@@ -26,7 +32,8 @@ def add_parser(sub: Any) -> None:
     p.add_argument(
         "--map",
         dest="map",
-        help="channel map TOML, or a shipped map id: eha-can-example, pumpfdi-mcap-run",
+        help="channel map TOML (docs/channel-maps.md), or a shipped map id: eha-can-example, "
+        "pumpfdi-mcap-run (default: chosen for pumpfdi's own logs)",
     )
     p.add_argument("--dbc", help="CAN database (DBC/KCD/SYM/ARXML); default the map's meta.dbc")
     p.add_argument(
@@ -59,7 +66,15 @@ def add_parser(sub: Any) -> None:
         "--out",
         help="output Run: .parquet (streamed in bounded memory) or .csv (built in memory)",
     )
-    p.add_argument("--quiet", action="store_true", help="do not print the replay report")
+    p.add_argument(
+        "--quiet", action="store_true", help="print nothing but errors (no report, no summary)"
+    )
+    p.add_argument(
+        "--progress",
+        action=argparse.BooleanOptionalAction,
+        default=None,
+        help="progress bars on long replays (default: on when stderr is a terminal)",
+    )
     p.set_defaults(handler=run)
 
 
@@ -67,13 +82,22 @@ def run(args: argparse.Namespace) -> int:
     """Execute ``replay``."""
     from pumpfdi.replay import inspect_log, replay
 
-    progress = sys.stderr.isatty()
+    progress = sys.stderr.isatty() if args.progress is None else bool(args.progress)
     if args.inspect:
         for log in args.logs:
             print("\n".join(inspect_log(log, args.dbc, progress)))
         return 0
     if not args.map:
-        raise ConfigError("--map: required (a channel map file or a shipped map id)")
+        from pumpfdi.replay import default_map
+
+        args.map = default_map(args.logs)
+        if args.map is None:
+            raise ConfigError(
+                "--map: required (a channel map file or a shipped map id; see "
+                "docs/channel-maps.md and 'pumpfdi replay --inspect LOG')"
+            )
+        if not args.quiet:
+            print(f"no --map: using the shipped map {args.map} (pumpfdi's own log format)")
     if not args.out:
         raise ConfigError("--out: required (the Run to write, .parquet or .csv)")
     if str(args.out).lower().endswith(".parquet"):
@@ -91,10 +115,10 @@ def run(args: argparse.Namespace) -> int:
     path = result.save(args.out)
     if not args.quiet:
         print("\n".join(report.lines()))
-    print(
-        f"wrote {path}: {len(result.data)} samples x {len(result.channels)} channels, "
-        f"{result.duration_s:.6g} s"
-    )
+        print(
+            f"wrote {path}: {len(result.data)} samples x {len(result.channels)} channels, "
+            f"{result.duration_s:.6g} s"
+        )
     return 0
 
 
@@ -115,8 +139,9 @@ def _stream(args: argparse.Namespace, progress: bool) -> int:
         non_monotonic=args.non_monotonic,
         progress=progress,
     )
-    if not args.quiet:
-        print("\n".join(report.lines()))
+    if args.quiet:
+        return 0
+    print("\n".join(report.lines()))
     info = pq.ParquetFile(args.out).metadata
     rows = info.num_rows
     duration = (rows - 1) / report.rate_hz if report.rate_hz and rows > 1 else 0.0

@@ -76,6 +76,6 @@ def test_writer_sends_not_available_for_unmapped_signals(tmp_path: Path) -> None
     assert any("EHA_Thermal.JackPos" in x and "not available" in x for x in lines)
     from pumpfdi.replay import replay
 
-    back, report = replay(tmp_path / "a.blf", "eha-can-example")
+    back, _ = replay(tmp_path / "a.blf", "eha-can-example")
     assert np.all(np.isnan(back["jack_pos_m"]))
     assert np.all(np.isfinite(back["temp_fluid_k"]))

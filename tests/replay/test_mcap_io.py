@@ -445,7 +445,7 @@ def test_inspect_written_file(tmp_path: Path) -> None:
 def test_write_rejects_negative_log_times(tmp_path: Path) -> None:
     run = Run(pd.DataFrame({"time_s": [-1.0, 0.0], "p_a_pa": [1.0, 2.0]}), {})
     with pytest.raises(
-        PumpfdiError, match="do not fit MCAP.s unsigned 64-bit nanosecond log times"
+        PumpfdiError, match=r"do not fit MCAP.s unsigned 64-bit nanosecond log times"
     ):
         write_run_mcap(run, tmp_path / "neg.mcap")
     ok = Run(run.data, {"start_time_ns": 2_000_000_000})

@@ -1,28 +1,9 @@
 """Channel maps: which source field fills which canonical channel, in what unit (TOML, pydantic).
 
 A channel map is a TOML file with a ``[meta]`` table and one ``[[channel]]`` table per mapped
-field::
-
-    [meta]
-    id = "eha-can-example"
-    schema_version = 1
-    description = "..."
-    dbc = "eha_pump.dbc"      # optional: CAN database, relative to the map file
-    time_column = "time"      # optional: time column of tables (default: time_s, time, t, ...)
-    time_unit = "s"           # optional: unit of that column (s, ms, us, ns)
-
-    [[channel]]
-    channel = "p_a_pa"        # canonical channel (pumpfdi.run.is_channel)
-    source = "can"            # "can" | "mcap" | "table" | "mdf"
-    message = "EHA_Pressure"  # CAN message / MCAP topic / MDF group (index or name); not for tables
-    signal = "PortA"          # CAN signal / MCAP field path (a.b[0].c) / table column / MDF channel
-    unit = "bar"              # unit of value_in_unit (pumpfdi.units, must convert to the SI unit)
-    scale = 1.0               # value_in_unit = raw * scale + offset
-    offset = 0.0
-    required = true           # optional: false lets a replay go on without this field (reported)
-    frame_id = 0x0CF00400     # optional (CAN): decode only this arbitration id (J1939 source pick)
-    bus = 1                   # optional (CAN): only frames of this channel, as python-can reports
-                              # it (``pumpfdi replay --inspect LOG`` lists each id's buses)
+field; every key, the order of the conversions, units, gauge pressures, clocks and complete
+examples are in ``docs/channel-maps.md`` (the user documentation; ``tests/replay/
+test_docs_maps.py`` keeps it in step with this schema).
 
 Validation uses pydantic v2 (``extra="forbid"``): a non-canonical channel, a unit that does not
 convert to the channel's SI unit or a channel mapped twice fails with one line naming the map
@@ -110,6 +91,8 @@ class MapEntry(BaseModel):
     bus: int | str | None = None
 
     ambient_pa: float | None = Field(default=None, gt=0.0)
+    bit_offset: int | None = Field(default=None, ge=0, le=63)
+    bit_length: int = Field(default=1, ge=1, le=64)
     time: str = "log_time"
     time_unit: str | None = None
 
@@ -144,6 +127,8 @@ class MapEntry(BaseModel):
             conv = conversion(self.unit, want)
         except PumpfdiError as exc:
             raise ValueError(f"{exc}; {self.channel} is in {want}") from None
+        if self.bit_offset is not None and self.source == "can":
+            raise ValueError("bit_offset: a CAN bit field is a signal of the database; map it")
         if self.ambient_pa is not None and not conv.gauge:
             raise ValueError(
                 f"ambient_pa applies to gauge units (psig, barg, kPag), not {self.unit!r}"
@@ -187,7 +172,13 @@ class MapEntry(BaseModel):
             Values in the channel's SI unit. [-]
         """
         conv = conversion(self.unit, channel_unit(self.channel))
-        value = np.asarray(raw, dtype=np.float64) * self.scale + self.offset
+        value = np.asarray(raw, dtype=np.float64)
+        if self.bit_offset is not None:  # a field of a packed integer word
+            ok = np.isfinite(value)
+            word = np.where(ok, value, 0.0).astype(np.int64)
+            bits = (word >> self.bit_offset) & ((1 << self.bit_length) - 1)
+            value = np.where(ok, bits.astype(np.float64), np.nan)
+        value = value * self.scale + self.offset
         return np.asarray(conv.to_si(value, self.ambient_pa), dtype=np.float64)
 
     def from_si(self, value_si: npt.ArrayLike) -> npt.NDArray[np.float64]:

@@ -58,3 +58,26 @@ def candump(path: Path, frames: Iterable[tuple[float, int, bool, bytes | str]]) 
         lines.append(f"({t:.6f}) can0 {ident}#{body}")
     path.write_text("\n".join(lines) + "\n")
     return path
+
+
+@pytest.fixture
+def small_fs(tmp_path: Path):  # type: ignore[no-untyped-def]
+    """A 384 KiB tmpfs mounted in ``tmp_path`` (a full disk to write to); skipped with the
+    reason when this machine cannot mount one (not root, no mount(8), a sandbox)."""
+    import shutil
+    import subprocess
+
+    mnt = tmp_path / "small"
+    mnt.mkdir()
+    if shutil.which("mount") is None:
+        pytest.skip("no mount(8) to make a size-limited file system")
+    done = subprocess.run(
+        ["mount", "-t", "tmpfs", "-o", "size=384k", "tmpfs", str(mnt)],
+        capture_output=True, text=True, check=False,
+    )  # fmt: skip
+    if done.returncode != 0:
+        pytest.skip(f"cannot mount a small tmpfs here ({done.stderr.strip() or done.returncode})")
+    try:
+        yield mnt
+    finally:
+        subprocess.run(["umount", "-l", str(mnt)], capture_output=True, check=False)

@@ -7,6 +7,7 @@ import time
 from pathlib import Path
 
 import numpy as np
+import pytest
 
 from pumpfdi.replay import read_log, replay, replay_to_parquet, write_log
 from pumpfdi.run import Run
@@ -69,3 +70,185 @@ def test_jump_between_two_recordings_keeps_both(tmp_path: Path) -> None:
     assert math.isclose(run.time_s[200] - run.time_s[199], 5000.0 - 0.199, rel_tol=1e-9)
     assert np.all(np.isfinite(run["p_a_pa"]))
     assert len(report.time_jumps) == 1
+
+
+def _fill(folder: Path, keep_bytes: int) -> None:
+    """Fill a file system until about ``keep_bytes`` remain free."""
+    import os
+
+    free = os.statvfs(folder).f_bavail * os.statvfs(folder).f_frsize
+    (folder / "ballast").write_bytes(b"\0" * max(free - keep_bytes, 0))
+
+
+@pytest.mark.parametrize("target", ["run.parquet", "log.blf", "log.asc", "log.mcap"])
+def test_full_disk_is_one_line_and_keeps_the_old_file(
+    small_fs: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str], target: str
+) -> None:
+    from pumpfdi.cli import main
+
+    blf = tmp_path / "big.blf"
+    write_log(eha_run(n=4000), blf)  # 28 000 frames: outputs of 300 kB and more
+    run_file = tmp_path / "run.parquet"
+    eha_run(n=4000).to_parquet(run_file)
+    out = small_fs / target
+    out.write_bytes(b"old good output")
+    _fill(small_fs, 48 << 10)  # 48 KiB left: less than any of the outputs needs
+    if target.endswith(".parquet"):
+        argv = ["replay", str(blf), "--map", "eha-can-example", "--out", str(out)]
+    else:
+        argv = ["convert", str(run_file), "--to", str(out)]
+    assert main(argv) == 1
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "No space left on device" in err, err
+    assert out.read_bytes() == b"old good output"  # the previous file is kept
+    assert sorted(p.name for p in small_fs.iterdir()) == ["ballast", target]  # no temp file
+
+
+# ------------------------------------------------------------------ damaged logs (issue 14 #4)
+
+
+def _eha_candump(tmp_path: Path, n: int = 500) -> Path:
+    import can
+
+    write_log(eha_run(n=n), tmp_path / "eha.asc")
+    out = tmp_path / "eha.log"
+    with can.Logger(str(out)) as w:
+        for msg in can.LogReader(str(tmp_path / "eha.asc")):
+            w.on_message_received(msg)
+    return out
+
+
+def test_candump_bad_line_and_cut_last_line_keep_the_rest(tmp_path: Path) -> None:
+    log = _eha_candump(tmp_path)
+    lines = log.read_text().splitlines(keepends=True)
+    total = len(lines)
+    lines[1500] = "(garbage line with no frame\n"  # one bad line in the middle
+    lines[-1] = lines[-1][:12]  # the last line cut before its id ("(0.499000) c")
+    log.write_text("".join(lines))
+    run, report = replay(log, "eha-can-example", rate_hz=1000.0)
+    f = report.files[0]
+    # Every other frame is read: 3500 frames (500 samples x 7), minus the bad and the cut line
+    assert f.records == total - 2
+    assert len(f.damage) == 2
+    bad = f.damage[0]
+    assert bad.line == 1501 and bad.frames_lost == 1
+    assert bad.t_before_s is not None and bad.t_after_s is not None
+    assert bad.t_after_s >= bad.t_before_s  # the time span of the loss is stated
+    assert "damaged at line 1501" in "\n".join(report.lines())
+    assert len(run.data) == 500  # the whole 0.5 s, not the part before the damage
+
+
+def test_blf_damaged_container_is_skipped_and_the_rest_read(tmp_path: Path) -> None:
+    from pumpfdi.replay.can_io import CanDecoder, load_database
+    from pumpfdi.replay.maps import load_map, shipped_dbc
+
+    blf = tmp_path / "eha.blf"
+    write_log(eha_run(n=6000), blf)  # 42 000 frames: several zlib containers of ~128 kB
+    data = bytearray(blf.read_bytes())
+    k = len(data) // 2
+    data[k : k + 64] = bytes(64)  # zeroed block inside one compressed container
+    blf.write_bytes(bytes(data))
+    dec = CanDecoder(load_database(shipped_dbc()), load_map("eha-can-example"))
+    rep = dec.read(blf)
+    assert rep.damage, rep.lines()
+    d = rep.damage[0]
+    assert d.offset is not None and d.offset <= k  # the damaged container's byte offset
+    # frames of the containers before and after are kept: well over half of 42 000
+    assert 21_000 < rep.records < 42_000
+    assert d.t_after_s is not None  # reading went on after the damage
+
+
+def test_mcap_with_every_chunk_damaged_says_what_was_lost(tmp_path: Path) -> None:
+    from pumpfdi.errors import InputError
+    from pumpfdi.replay.mcap_io import write_run_mcap
+
+    from .test_issue9_cli import Run as _Run  # noqa: F401 - same Run class
+
+    run = eha_run(n=300)
+    keep = [c for c in run.data.columns if not c.startswith("accel")]
+    src = write_run_mcap(Run(run.data[keep], {}), tmp_path / "run.mcap", chunk_size=1 << 30)
+    data = bytearray(src.read_bytes())
+    start = data.find(b"\x06", 100)  # the one Chunk record (opcode 0x06)
+    data[start + 200 : start + 260] = bytes(60)  # its compressed records damaged
+    src.write_bytes(bytes(data))
+    with pytest.raises(InputError, match=r"no samples in any mapped channel \(run\.mcap: lost"):
+        read_log(src, "pumpfdi-mcap-run")
+
+
+def test_parquet_table_damaged_row_group_skipped(tmp_path: Path) -> None:
+    import pandas as pd
+    import pyarrow as pa
+    import pyarrow.parquet as pq
+
+    t = np.arange(3000) / 1000.0
+    table = pa.Table.from_pandas(pd.DataFrame({"time_s": t, "pa": 50.0 + t}))
+    path = tmp_path / "t.parquet"
+    pq.write_table(table, path, row_group_size=1000, compression="snappy")
+    meta = pq.ParquetFile(path).metadata
+    col = meta.row_group(1).column(1)
+    data = bytearray(path.read_bytes())
+    off = col.data_page_offset
+    data[off + 20 : off + 200] = b"\xff" * 180  # row group 1's value page destroyed
+    path.write_bytes(bytes(data))
+    cmap = tmp_path / "m.toml"
+    cmap.write_text('[meta]\nid = "t"\nschema_version = 1\n[[channel]]\nchannel = "p_a_pa"\n'
+                    'source = "table"\nsignal = "pa"\nunit = "bar"\n')  # fmt: skip
+    run, report = replay(path, cmap, rate_hz=1000.0)
+    f = report.files[0]
+    assert f.records == 2000 and len(f.damage) == 1
+    assert f.damage[0].frames_lost == 1000 and f.damage[0].offset is not None
+    # rows 0..999 and 2000..2999 are there; the 1 s between them is a gap, not invented data
+    assert np.isfinite(run["p_a_pa"][:1000]).all() and np.isfinite(run["p_a_pa"][-1000:]).all()
+
+
+def test_csv_bad_lines_reported_with_line_numbers(tmp_path: Path) -> None:
+    path = tmp_path / "t.csv"
+    rows = ["time_s,pa"] + [f"{k / 1000:.3f},{50 + k / 1000:.3f}" for k in range(100)]
+    rows[40] = "0.039,1,2,3"  # a line with too many fields (line 41 of the file)
+    path.write_text("\n".join(rows) + "\n")
+    cmap = tmp_path / "m.toml"
+    cmap.write_text('[meta]\nid = "t"\nschema_version = 1\n[[channel]]\nchannel = "p_a_pa"\n'
+                    'source = "table"\nsignal = "pa"\nunit = "bar"\n')  # fmt: skip
+    _, report = replay(path, cmap)
+    f = report.files[0]
+    assert f.records == 99 and f.damage[0].line == 41 and f.damage[0].frames_lost == 1
+
+
+def test_cut_mf4_fails_in_one_line_without_destructor_noise(
+    tmp_path: Path, capfd: pytest.CaptureFixture[str]
+) -> None:
+    import can
+
+    from pumpfdi.cli import main
+
+    write_log(eha_run(n=400), tmp_path / "e.blf")
+    with can.Logger(str(tmp_path / "e.mf4")) as w:
+        for m in can.LogReader(str(tmp_path / "e.blf")):
+            w.on_message_received(m)
+    data = (tmp_path / "e.mf4").read_bytes()
+    (tmp_path / "cut.mf4").write_bytes(data[: len(data) // 3])
+    code = main(["replay", str(tmp_path / "cut.mf4"), "--map", "eha-can-example", "--out",
+                 str(tmp_path / "x.parquet")])  # fmt: skip
+    import gc
+
+    gc.collect()  # asammdf's destructor would print its traceback here
+    err = capfd.readouterr().err
+    assert code == 1 and err.count("\n") == 1 and "cut or damaged" in err, err
+
+
+@pytest.mark.parametrize("suffix", [".blf", ".asc", ".mcap"])
+def test_convert_of_a_run_at_1e12_s_is_one_line(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], suffix: str
+) -> None:
+    import pandas as pd
+
+    from pumpfdi.cli import main
+
+    Run(pd.DataFrame({"time_s": [0.0, 1e12], "p_a_pa": [1e5, 2e5]}), {}).to_parquet(
+        tmp_path / "r.parquet"
+    )
+    out = tmp_path / f"x{suffix}"
+    assert main(["convert", str(tmp_path / "r.parquet"), "--to", str(out)]) == 1
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "1e+12" in err and "Traceback" not in err, err
+    assert not out.exists() and [p.name for p in tmp_path.iterdir()] == ["r.parquet"]

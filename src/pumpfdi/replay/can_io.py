@@ -45,6 +45,7 @@ from pumpfdi.replay.inputs import (
     check_file,
     collect_warnings,
     one_line,
+    quiet_library,
     suffix,
 )
 from pumpfdi.replay.maps import ChannelMap, MapEntry
@@ -274,10 +275,14 @@ def open_can_log(path: str | PathLike[str]) -> Any:
                 f"{_PYTHON_CAN_CSV!r} nor SavvyCAN); for a table of values use a map with "
                 "source = 'table'"
             )
-    try:
-        return can.LogReader(str(p))
-    except Exception as exc:  # python-can raises ValueError/struct/zlib errors on bad headers
-        raise InputError(f"{where(p)}: not a readable {s} CAN log ({one_line(exc)})") from exc
+    with quiet_library():  # a half-built asammdf object prints its destructor's traceback
+        try:
+            return can.LogReader(str(p))
+        except Exception as exc:  # python-can raises ValueError/struct/zlib errors on bad headers
+            reason = one_line(exc)
+    if s == ".mf4" and "out of range" in reason:
+        reason += "; the file is cut or damaged: its blocks point past its end"
+    raise InputError(f"{where(p)}: not a readable {s} CAN log ({reason})")
 
 
 #: Damages listed one by one in a report (all are counted).
@@ -841,6 +846,12 @@ class CanDecoder:
         report.records = n
         report.t_first_s = t_first
         report.t_last_s = last.timestamp if last is not None else None
+        if suffix(p) == ".mf4":
+            from pumpfdi.replay.mdf_io import truncation
+
+            cut = truncation(p, report.t_last_s)
+            if cut is not None:
+                damage.append(cut)
         report.error_frames, report.remote_frames = err, rtr
         report.damage.extend(damage)
         batch = self._flush(route.values(), errors, first_error, keys, report)

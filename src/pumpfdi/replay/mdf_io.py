@@ -61,6 +61,68 @@ def open_mdf(path: str | PathLike[str]) -> Any:
     raise InputError(f"{where(p)}: not a readable MDF file ({reason})")
 
 
+_DATA_BLOCKS: Final = (b"##DT", b"##DZ", b"##SD", b"##RD", b"##DV", b"##DI")
+
+
+def truncation(path: str | PathLike[str], t_last_s: float | None) -> Damage | None:
+    """A damage entry when an MDF 4 file ends inside its last data block (asammdf then reads
+    the records up to the cut without a word); ``None`` for a whole file.
+
+    MDF 4 blocks start with ``##`` + a 2-letter id and hold their length as a little-endian
+    uint64 at byte 8 (ASAM MDF 4.1 block header); the last data block's end must lie within
+    the file.
+
+    Parameters
+    ----------
+    path : str or path
+        The MDF file.
+    t_last_s : float or None
+        Time of the last record read (the start of the missing span). [s]
+    """
+    import struct
+
+    p = Path(path)
+    size = p.stat().st_size
+    with p.open("rb") as fh:
+        head = fh.read(8)
+        if head.startswith(b"UnFinMF"):
+            return Damage(
+                "unfinalized MDF (the logger did not close it): its end cannot be checked, "
+                "records are read up to the end of the data present",
+                None,
+                None,
+                None,
+                0,
+                t_last_s,
+            )
+        if not head.startswith(b"MDF"):
+            return None
+        tail_from = max(0, size - (64 << 20))  # the last data block lies in the last 64 MiB
+        fh.seek(tail_from)
+        tail = fh.read()
+    best = -1
+    for tag in _DATA_BLOCKS:
+        k = tail.rfind(tag)
+        while k >= 0 and (tail_from + k) % 8:
+            k = tail.rfind(tag, 0, k)
+        best = max(best, k)
+    if best < 0 or best + 16 > len(tail):
+        return None
+    (length,) = struct.unpack_from("<Q", tail, best + 8)
+    start = tail_from + best
+    if start + length <= size:
+        return None
+    return Damage(
+        f"file ends inside a data block (declares {length} B, {size - start} B present): "
+        "the records after the cut are missing",
+        start,
+        size - start,
+        None,
+        None,
+        t_last_s,
+    )
+
+
 def close_mdf(mdf: Any) -> None:
     """Close an MDF file without asammdf's destructor noise on a damaged file."""
     with quiet_library(), contextlib.suppress(Exception):  # damaged: nothing more to lose
@@ -266,6 +328,9 @@ def iter_mdf(
             yield (float(reached) if np.isfinite(reached) else (report.t_last_s or 0.0)), batch
     finally:
         close_mdf(mdf)
+    cut = truncation(p, report.t_last_s)
+    if cut is not None:
+        report.damage.append(cut)
 
 
 def inspect_mdf(path: str | PathLike[str]) -> list[str]:

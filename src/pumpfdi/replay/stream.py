@@ -302,7 +302,7 @@ class Stream:
         firsts = [st.first_s for st in self.states.values() if st.first_s is not None]
         if not firsts:
             if final:
-                raise InputError("replay: no samples in any mapped channel")
+                raise InputError(f"replay: no samples in any mapped channel{self._losses()}")
             return False
         t0 = min(firsts)
         if self.rate_hz is not None:
@@ -330,6 +330,20 @@ class Stream:
             self.t0, self.rate = t0, float(f"{1.0 / self.settings.lead_s:.4g}")
             self.note = "one sample per lead-in span: only sparse channels (pass --rate-hz)"
         return True
+
+    def _losses(self) -> str:
+        """What the readers lost, for an error that says nothing was left."""
+        parts = []
+        for src in self.sources:
+            rep = src.report
+            if rep.damage:
+                parts.append(f"{src.name}: {rep.damage[0].text()}")
+            lost = [n for n in rep.notes if n.startswith("lost ")]
+            if lost:
+                parts.append(f"{src.name}: {lost[0]}")
+            elif not rep.records:
+                parts.append(f"{src.name}: no records read")
+        return f" ({'; '.join(parts)})" if parts else ""
 
     def _emit(self, sink: Sink, final: bool) -> None:
         if self.t0 is None and not self._fix_clock(final):

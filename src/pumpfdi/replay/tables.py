@@ -57,7 +57,7 @@ def _chunks(p: Path, cols: list[str]) -> Iterator[pd.DataFrame]:
 
     try:
         for batch in pq.ParquetFile(p).iter_batches(batch_size=_ROWS, columns=cols):
-            yield batch.to_pandas()
+            yield batch.to_pandas(ignore_metadata=True)
     except Exception as exc:
         raise InputError(f"{where(p)}: not a readable Parquet file ({one_line(exc)})") from exc
 
@@ -158,7 +158,7 @@ def _parquet_chunks(p: Path, cols: list[str], report: FileReport) -> Iterator[pd
     for g in range(pf.num_row_groups):
         try:
             for batch in pf.iter_batches(batch_size=_ROWS, columns=cols, row_groups=[g]):
-                yield batch.to_pandas()
+                yield batch.to_pandas(ignore_metadata=True)
         except Exception as exc:  # pyarrow raises several types for damaged pages
             rg = meta.row_group(g)
             col = rg.column(0)
@@ -287,9 +287,10 @@ def _csv_chunks(p: Path, cols: list[str], report: FileReport) -> Iterator[pd.Dat
     import warnings
 
     try:
+        # all columns are parsed (usecols would let a line with extra fields through)
         reader = pd.read_csv(
-            p, usecols=cols, chunksize=_ROWS, comment="#", on_bad_lines="warn",
-            encoding_errors="replace", low_memory=True,
+            p, chunksize=_ROWS, comment="#", on_bad_lines="warn", encoding_errors="replace",
+            low_memory=True,
         )  # fmt: skip
         while True:
             with warnings.catch_warnings(record=True) as caught:
@@ -309,7 +310,7 @@ def _csv_chunks(p: Path, cols: list[str], report: FileReport) -> Iterator[pd.Dat
                     )
             if chunk is None:
                 return
-            yield chunk
+            yield chunk[cols]
     except Exception as exc:  # pandas raises several parser errors
         raise InputError(f"{where(p)}: not a readable CSV table ({one_line(exc)})") from exc
 

@@ -7,7 +7,8 @@ its own:
 
 - ``read``: python-can ``LogReader`` alone (the floor: parsing the BLF);
 - ``bare``: ``for msg in LogReader(f): db.decode_message(msg.arbitration_id, msg.data)``;
-- ``decode``: pumpfdi's :class:`~pumpfdi.replay.can_io.CanDecoder` (decode + map into buffers);
+- ``decode``: pumpfdi's :class:`~pumpfdi.replay.can_io.CanDecoder` (frames collected per id,
+  decoded in batches with NumPy, :mod:`pumpfdi.replay.can_batch`);
 - ``replay``: the whole :func:`pumpfdi.replay.replay` (decode, clean, resample, Run in memory);
 - ``stream``: :func:`pumpfdi.replay.replay_to_parquet` (the same replay, streamed in windows
   into Parquet row groups: bounded memory).
@@ -156,12 +157,17 @@ def main() -> int:
                 f"{r['frames_per_s']:>10.0f} frames/s  peak RSS {r['peak_rss_mb']:.0f} MB "
                 f"(after imports {r['base_rss_mb']:.0f} MB)"
             )
-        if "bare" in results:
-            bare = results["bare"]["frames_per_s"]
-            for phase in ("decode", "replay", "stream"):
-                if phase in results:
-                    ratio = bare / results[phase]["frames_per_s"]
-                    print(f"bare cantools / pumpfdi {phase}: {ratio:.2f}x slower (target <= 2x)")
+        # ratios of times within this one command (the machine is shared and noisy)
+        for phase in ("bare", "decode", "replay", "stream"):
+            if phase not in results:
+                continue
+            sec = results[phase]["seconds"]
+            parts = []
+            if "read" in results:
+                parts.append(f"{sec / results['read']['seconds']:.2f}x the python-can floor")
+            if "bare" in results and phase != "bare":
+                parts.append(f"{sec / results['bare']['seconds']:.2f}x the bare cantools loop")
+            print(f"{phase:7s} time: {', '.join(parts)}")
     return 0
 
 

@@ -181,7 +181,7 @@ def _clock(entry: Any, mcap_io: Any) -> Any:
 
 
 def iter_mcap(
-    path: str | PathLike[str], channel_map: ChannelMap, report: FileReport
+    path: str | PathLike[str], channel_map: ChannelMap, report: FileReport, progress: bool = False
 ) -> Iterator[tuple[float, dict[int, tuple[Any, Any]]]]:
     """Stream the ``source = "mcap"`` entries of a map from an MCAP file, in log-time order.
 
@@ -193,6 +193,8 @@ def iter_mcap(
         The map (``message`` = topic, ``signal`` = field path).
     report : FileReport
         Filled as the file is read (complete when the iterator is exhausted).
+    progress : bool
+        Show a tqdm progress bar (messages) for files of 8 MiB or more.
 
     Yields
     ------
@@ -234,6 +236,10 @@ def iter_mcap(
         return out
 
     clocks = {i: _clock(e, mcap_io) for i, e in entries}
+    from tqdm import tqdm
+
+    bar = tqdm(unit="msg", desc=p.name, leave=False,
+               disable=not progress or p.stat().st_size < (8 << 20))  # fmt: skip
     for msg in mcap_io.iter_mcap_messages(p, topics, rep):
         n += 1
         t = msg.log_time_ns * 1e-9
@@ -259,7 +265,11 @@ def iter_mcap(
             buf.v.append(x)
         if not n % CHUNK:
             report.records = n
+            if rep.messages_expected and bar.total is None:
+                bar.total = rep.messages_expected
+            bar.update(CHUNK)
             yield t, drain()
+    bar.close()
     last = drain()
     report.records = n
     report.t_last_s = t if n else None

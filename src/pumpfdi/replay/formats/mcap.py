@@ -36,7 +36,7 @@ class McapFormat(LogFormat):
         """Mapped fields in log-time order."""
         from pumpfdi.replay.mcap_map import iter_mcap
 
-        return iter_mcap(path, ctx.channel_map, report)
+        return iter_mcap(path, ctx.channel_map, report, ctx.progress)
 
     def check_entry(self, entry: MapEntry) -> str | None:
         """An MCAP entry names its topic and a field path."""

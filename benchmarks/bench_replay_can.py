@@ -1,7 +1,7 @@
 """Benchmark: CAN frames decoded and mapped per second, against a bare cantools decode loop.
 
 Generates a ``.blf`` of about ``--frames`` frames (default 1 000 000) in a temporary directory
-with :func:`pumpfdi.replay.write_log` (shipped EHA DBC + ``eha-can-example`` map: 7 frames per
+with :func:`pumpfdi.replay.can_write.write_can_log` (shipped EHA DBC + ``eha-can-example`` map: 7 frames per
 Run sample, 15 mapped signals), then times, each in a fresh subprocess so that its peak RSS is
 its own:
 
@@ -99,7 +99,7 @@ class _SharedWriter:
 def _generate(path: Path, frames: int, segment: int = 100_000) -> float:
     import can
 
-    from pumpfdi.replay import write_log
+    from pumpfdi.replay.can_write import write_can_log  # not write_log: no atomic rename here
 
     sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
     from tests.replay.conftest import eha_run
@@ -113,7 +113,7 @@ def _generate(path: Path, frames: int, segment: int = 100_000) -> float:
         for start in range(0, n, segment):
             run = eha_run(n=min(segment, n - start), rate_hz=1000.0)
             run.meta["start_time_s"] = start / 1000.0  # write_log stamps start + time_s
-            write_log(run, path)
+            write_can_log(run, path)
     finally:
         can.Logger = real_logger
         shared.writer.stop()

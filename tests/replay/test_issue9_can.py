@@ -137,3 +137,14 @@ def test_wrong_byte_order_is_reported_as_implausible(tmp_path: Path) -> None:
     assert ch.implausible == 50
     assert ch.implausible_max == pytest.approx(3.2769e8)
     assert "outside the physical bounds" in "\n".join(report.lines())
+
+
+def test_frame_id_not_found_lists_the_nearest_ids(tmp_path: Path) -> None:
+    cmap = _twin_map(tmp_path)
+    text = cmap.read_text().replace('signal = "A"\n', 'signal = "A"\nframe_id = 0x0C3\n', 1)
+    text = text.replace('unit = "bar"\n', 'unit = "bar"\nrequired = false\n', 1)
+    cmap.write_text(text)
+    _, report = replay(_twin_log(tmp_path, 10), cmap)
+    # 0x0C3 is not in the log; the nearest ids the log holds are 0x0C1 (both kinds)
+    assert any("with frame_id 0xC3" in m and "nearest ids present: 0x0C1" in m
+               for m in report.missing), report.missing  # fmt: skip

@@ -109,3 +109,21 @@ def test_inspect_shows_units_a_json_schema_states(tmp_path: Path) -> None:
     write_log(eha_run(n=20), out)
     text = "\n".join(inspect_log(out))
     assert "p_a_pa" in text and "[Pa]" in text  # the writer's schema says "... [Pa]"
+
+
+def test_topic_typo_lists_the_topics(tmp_path: Path) -> None:
+    path = tmp_path / "m.toml"
+    path.write_text(
+        '[meta]\nid = "rig"\nschema_version = 1\n[[channel]]\nchannel = "p_a_pa"\n'
+        'source = "mcap"\nmessage = "/rig/presure"\nsignal = "p"\nunit = "bar"\n'
+    )
+    with pytest.raises(ConfigError, match=r"topic '/rig/presure' is not in rig\.mcap \(did you "
+                       r"mean /rig/pressure\? topics: /rig/pressure\)"):  # fmt: skip
+        read_log(_rig_mcap(tmp_path / "rig.mcap"), path)
+
+
+def test_channel_name_typo_lists_close_canonical_names() -> None:
+    with pytest.raises(ConfigError, match=r"'p_a_bar' is not a canonical channel \(did you mean "
+                       r"p_a_pa"):  # fmt: skip
+        parse_map('[meta]\nid = "x"\nschema_version = 1\n[[channel]]\nchannel = "p_a_bar"\n'
+                  'source = "table"\nsignal = "p"\nunit = "bar"\n')  # fmt: skip

@@ -353,6 +353,14 @@ def _can_missing(e: Any, database: Any, files: list[str], report: ReplayReport) 
     where_ = ", ".join(files)
     if errors:
         return f"no decodable frame of {m.name} in {where_}: decode errors {'; '.join(errors)}"
+    if e.frame_id is not None:
+        want = e.frame_id
+        if not seen.get(id_text(want | ((1 << 31) if m.is_extended_frame else 0))):
+            near = sorted(seen, key=lambda k: abs(int(k[2:].rstrip("x"), 16) - want))[:5]
+            return (
+                f"no frame of {m.name} with frame_id 0x{want:X} in {where_} (nearest ids "
+                f"present: {', '.join(near) or 'none'})"
+            )
     if seen.get(key):
         return (
             f"{seen[key]} frame(s) of {m.name} ({key}) in {where_}, none carrying {e.signal} "
@@ -360,13 +368,6 @@ def _can_missing(e: Any, database: Any, files: list[str], report: ReplayReport) 
         )
     top = sorted(seen.items(), key=lambda kv: -kv[1])[:8]
     held = ", ".join(f"{k} x{c}" for k, c in top) or "no frames"
-    if e.frame_id is not None:
-        want = e.frame_id
-        near = sorted(seen, key=lambda k: abs(int(k[2:].rstrip("x"), 16) - want))[:5]
-        return (
-            f"no frame of {m.name} with frame_id 0x{want:X} in {where_} (nearest ids present: "
-            f"{', '.join(near) or 'none'})"
-        )
     return f"no frame of {m.name} ({key}) in {where_}; the log holds {held}"
 
 

@@ -103,8 +103,9 @@ def numeric_fields(message: Any, prefix: str = "") -> list[str]:
 def _unmapped_report(
     path: Path, mapped_topics: list[str], signals: dict[str, set[str]],
     first: dict[str, Any], report: FileReport,
-) -> None:  # fmt: skip
-    """Record unmapped topics (with counts) and unmapped numeric fields of mapped topics."""
+) -> set[str] | None:  # fmt: skip
+    """Record unmapped topics (with counts) and unmapped numeric fields of mapped topics;
+    returns the file's topics (``None`` when they could not be listed)."""
     for topic in mapped_topics:
         if topic in first:
             extra = [f for f in numeric_fields(first[topic]) if f not in signals[topic]]
@@ -113,12 +114,13 @@ def _unmapped_report(
         rows = _mcap().inspect_mcap(path)
     except PumpfdiError as exc:  # the main read succeeded; say why topics were not listed
         report.notes.append(f"unmapped topics not listed: {exc}")
-        return
+        return None
     for row in rows:
         if row.topic not in signals and row.message_count:
             report.unmapped_messages[row.topic] = report.unmapped_messages.get(row.topic, 0) + int(
                 row.message_count
             )
+    return {row.topic for row in rows}
 
 
 def read_mcap(path: str | PathLike[str], channel_map: ChannelMap) -> McapRead:
@@ -277,10 +279,22 @@ def iter_mcap(
     signals: dict[str, set[str]] = {}
     for _, e in entries:
         signals.setdefault(str(e.message), set()).add(str(e.signal))
-    _unmapped_report(p, topics, signals, first, report)
+    in_file = _unmapped_report(p, topics, signals, first, report)
     for i, e in entries:
         label = channel_map.label(i)
-        if not got[i] and per_topic.get(str(e.message)) and e.required:
+        topic = str(e.message)
+        if in_file is not None and topic not in in_file and not rep.lost:
+            import difflib
+
+            close = difflib.get_close_matches(topic, sorted(in_file), n=3, cutoff=0.5)
+            hint = f"did you mean {', '.join(close)}? " if close else ""
+            shown = ", ".join(sorted(in_file)[:20]) or "none"
+            why = f"topic {topic!r} is not in {p.name} ({hint}topics: {shown})"
+            if e.required:
+                raise ConfigError(f"{label}: {why}")
+            report.notes.append(f"{label}: {why}")
+            continue
+        if not got[i] and per_topic.get(topic) and e.required:
             raise ConfigError(f"{label}: {where(p)}: {first_error.get(i, 'no value')}")
         lost = missing.get(i, 0) + bad_type.get(i, 0)
         if lost:

@@ -1,9 +1,9 @@
 """Benchmark: CAN frames decoded and mapped per second, against a bare cantools decode loop.
 
 Generates a ``.blf`` of about ``--frames`` frames (default 1 000 000) in a temporary directory
-with :func:`pumpfdi.replay.can_write.write_can_log` (shipped EHA DBC + ``eha-can-example`` map: 7 frames per
-Run sample, 15 mapped signals), then times, each in a fresh subprocess so that its peak RSS is
-its own:
+with :func:`pumpfdi.replay.can_write.write_can_log` (shipped EHA DBC + ``eha-can-example``
+map: 7 frames per Run sample, 15 mapped signals), then times, each in a fresh subprocess so
+that its peak RSS is its own:
 
 - ``read``: python-can ``LogReader`` alone (the floor: parsing the BLF);
 - ``bare``: ``for msg in LogReader(f): db.decode_message(msg.arbitration_id, msg.data)``;

@@ -147,8 +147,9 @@ def inspect_can(
     helper = None
     if database is not None:
         helper = CanDecoder(database, _empty_map())
+    damage: list[Any] = []
     with collect_warnings(notes), open_can_log(p) as reader:
-        for msg in iter_frames(reader, p, progress):
+        for msg in iter_frames(reader, p, progress, damage):
             n += 1
             if msg.is_error_frame:
                 err += 1
@@ -191,6 +192,11 @@ def inspect_can(
                     st[0] += 1
                     st[1] = min(st[1], x)
                     st[2] = max(st[2], x)
+    notes.extend(d.text() for d in damage)
+    if not n and damage:
+        from pumpfdi.errors import InputError, where
+
+        raise InputError(f"{where(p)}: no CAN frame readable ({damage[0].text()})")
     return CanInspection(p, n, err, rtr, ids, notes)
 
 

@@ -305,6 +305,10 @@ def iter_mcap(
         yield t, last
 
 
+#: Fields listed per topic by ``--inspect`` (a protobuf ground-truth message has thousands).
+_MAX_FIELDS_SHOWN = 200
+
+
 def _schema_units(schema: Any) -> dict[str, str]:
     """Field path -> unit from a JSON Schema (``unit`` key or ``[unit]`` in a description)."""
     import json
@@ -404,7 +408,10 @@ def inspect_lines(path: str | PathLike[str]) -> list[str]:
         if sample is None:
             continue
         u = units.get(r.topic, {})
-        for fpath, kind, value in _leaves(sample):
+        leaves = _leaves(sample)
+        if len(leaves) > _MAX_FIELDS_SHOWN:
+            out.append(f"      ({len(leaves)} fields; the first {_MAX_FIELDS_SHOWN} shown)")
+        for fpath, kind, value in leaves[:_MAX_FIELDS_SHOWN]:
             shown = f"{value!r:.40}" if not isinstance(value, (bytes, bytearray)) else "<bytes>"
             unit = f"  [{u[fpath]}]" if fpath in u else ""
             out.append(f"      {fpath:40s} {kind:8s} e.g. {shown}{unit}")

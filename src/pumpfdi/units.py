@@ -293,7 +293,7 @@ def _pint_conversion(text: str, want: str | None) -> Conversion:
     angular = any(w in names for w in _ANGLE_WORDS)
     candidates = [want] if want is not None else list(_SI_ANGLE if angular else _SI_PLAIN)
     for si in candidates:
-        target = ureg.Quantity(1.0, _PINT_SI.get(si, si))
+        target = ureg.Quantity(1.0, _pint_si(si))
         if q.dimensionality != target.dimensionality:
             continue
         if si in _SI_ANGLE and not angular:
@@ -313,9 +313,11 @@ def _pint_conversion(text: str, want: str | None) -> Conversion:
     raise ConfigError(f"unit {text!r} ({q.units:~}) converts to no SI unit pumpfdi uses")
 
 
-#: Our SI spellings that pint reads differently.
-_PINT_SI: Final = {"N m": "N*m", "Pa s": "Pa*s", "kg m2": "kg*m**2", "1": "dimensionless",
-                   "m3/(s Pa)": "m**3/s/Pa"}  # fmt: skip
+def _pint_si(si: str) -> str:
+    """Our bracket spelling of an SI unit as pint reads it (``m3/s`` -> ``m**3/s``)."""
+    if si == "1":
+        return "dimensionless"
+    return re.sub(r"([A-Za-z])(\d)", r"\1**\2", si).replace(" ", "*")
 
 
 def _of(si: str) -> str:

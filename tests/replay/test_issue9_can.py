@@ -148,3 +148,47 @@ def test_frame_id_not_found_lists_the_nearest_ids(tmp_path: Path) -> None:
     # 0x0C3 is not in the log; the nearest ids the log holds are 0x0C1 (both kinds)
     assert any("with frame_id 0xC3" in m and "nearest ids present: 0x0C1" in m
                for m in report.missing), report.missing  # fmt: skip
+
+
+_RIG_DBC = """VERSION ""
+NS_ :
+BS_:
+BU_: ECU
+BO_ 300 Rig: 6 ECU
+ SG_ Torque : 0|16@1+ (0.1,0) [0|6553.5] "lbf*in" ECU
+ SG_ Oil : 16|16@1+ (0.1,0) [0|6553.5] "F" ECU
+ SG_ Flow : 32|16@1+ (0.01,0) [0|655.35] "l/min" ECU
+"""
+
+
+def test_units_are_taken_from_the_dbc_when_the_map_gives_none(tmp_path: Path) -> None:
+    (tmp_path / "rig.dbc").write_text(_RIG_DBC)
+    cmap = tmp_path / "m.toml"
+    cmap.write_text(
+        '[meta]\nid = "r"\nschema_version = 1\ndbc = "rig.dbc"\n'
+        '[[channel]]\nchannel = "torque_shaft_nm"\nsource = "can"\nmessage = "Rig"\n'
+        'signal = "Torque"\n'
+        '[[channel]]\nchannel = "temp_fluid_k"\nsource = "can"\nmessage = "Rig"\n'
+        'signal = "Oil"\n'
+        '[[channel]]\nchannel = "q_a_m3_s"\nsource = "can"\nmessage = "Rig"\nsignal = "Flow"\n'
+    )
+    raw = (1000).to_bytes(2, "little") + (2120).to_bytes(2, "little") + (1000).to_bytes(2, "little")
+    log = candump(tmp_path / "r.log", [(k * 0.01, 300, False, raw) for k in range(20)])
+    run = read_log(log, cmap)
+    # 100 lbf*in = 11.2984829 N m (1 lbf in = 0.112984829 N m, NIST SP 811); 212.0 degF =
+    # 373.15 K; 10 l/min = 1.6667e-4 m3/s. rel 1e-9: exact definitions, float rounding only.
+    assert run["torque_shaft_nm"][0] == pytest.approx(11.298482902761671, rel=1e-9)
+    assert run["temp_fluid_k"][0] == pytest.approx(373.15, rel=1e-9)
+    assert run["q_a_m3_s"][0] == pytest.approx(10e-3 / 60, rel=1e-9)
+
+
+def test_a_dbc_unit_of_the_wrong_dimension_names_the_entry(tmp_path: Path) -> None:
+    (tmp_path / "rig.dbc").write_text(_RIG_DBC)
+    cmap = tmp_path / "m.toml"
+    cmap.write_text(
+        '[meta]\nid = "r"\nschema_version = 1\ndbc = "rig.dbc"\n[[channel]]\n'
+        'channel = "p_a_pa"\nsource = "can"\nmessage = "Rig"\nsignal = "Oil"\n'
+    )
+    log = candump(tmp_path / "r.log", [(0.0, 300, False, bytes(6))])
+    with pytest.raises(ConfigError, match=r"channel\[0\].*the DBC's unit of Rig.Oil.*not Pa"):
+        read_log(log, cmap)

@@ -119,6 +119,9 @@ def _plan(
                 f"{cmap.path}: CAN entries need a database: pass --dbc or set meta.dbc in the map"
             )
         database = load_database(db_path)
+        cmap = cmap.with_database_units(database)
+    elif any(e.unit is None for e in cmap.entries):
+        raise ConfigError(f"{cmap.path}: entries without unit need the CAN database's units")
     meta: dict[str, Any] = {"files": [str(p) for p in files], "offsets_s": offsets, "align": align}
     if database is not None:
         meta["dbc"] = str(database.path)

@@ -133,6 +133,7 @@ def write_can_log(
     )
     db_path = dbc or cmap.dbc_path() or shipped_dbc()
     database = load_database(db_path)
+    cmap = cmap.with_database_units(database)
     report = CanWriteReport(out)
     n = len(run.data)
     # message name -> list of (signal, raw int/float array, bad mask)

@@ -83,7 +83,7 @@ class MapEntry(BaseModel):
     source: Source
     message: str | None = None
     signal: str = Field(min_length=1)
-    unit: str
+    unit: str | None = None
     scale: float = 1.0
     offset: float = 0.0
     required: bool = True
@@ -123,6 +123,12 @@ class MapEntry(BaseModel):
     @model_validator(mode="after")
     def _consistent(self) -> MapEntry:
         want = channel_unit(self.channel)
+        if self.unit is None:
+            if self.source != "can":
+                raise ValueError("unit: required (only a CAN entry may take its DBC's unit)")
+            if self.ambient_pa is not None:
+                raise ValueError("ambient_pa needs the gauge unit written in the map")
+            return self  # the database's unit, checked when the database is loaded
         try:
             conv = conversion(self.unit, want)
         except PumpfdiError as exc:
@@ -158,6 +164,14 @@ class MapEntry(BaseModel):
             raise ValueError("bus applies to source 'can' only")
         return self
 
+    def _unit(self) -> str:
+        if self.unit is None:
+            raise ConfigError(
+                f"{self.channel}: no unit (a CAN entry without unit takes the DBC signal's "
+                "unit; load the map through a replay with its database)"
+            )
+        return self.unit
+
     def to_si(self, raw: npt.ArrayLike) -> npt.NDArray[np.float64]:
         """Source values to SI: ``to_si(raw * scale + offset, unit)``.
 
@@ -171,7 +185,7 @@ class MapEntry(BaseModel):
         ndarray
             Values in the channel's SI unit. [-]
         """
-        conv = conversion(self.unit, channel_unit(self.channel))
+        conv = conversion(self._unit(), channel_unit(self.channel))
         value = np.asarray(raw, dtype=np.float64)
         if self.bit_offset is not None:  # a field of a packed integer word
             ok = np.isfinite(value)
@@ -194,7 +208,7 @@ class MapEntry(BaseModel):
         ndarray
             Raw source values. [-]
         """
-        conv = conversion(self.unit, channel_unit(self.channel))
+        conv = conversion(self._unit(), channel_unit(self.channel))
         value = np.asarray(conv.from_si(value_si, self.ambient_pa), dtype=np.float64)
         return (value - self.offset) / self.scale
 
@@ -258,7 +272,7 @@ class ChannelMap:
         """What a replay should say about the map itself (assumed references)."""
         out = []
         for i, e in enumerate(self.entries):
-            if e.ambient_pa is None and conversion(e.unit).gauge:
+            if e.unit is not None and e.ambient_pa is None and conversion(e.unit).gauge:
                 out.append(
                     f"{self.label(i)}: gauge unit {e.unit!r} referenced to the standard "
                     "atmosphere, 101325 Pa (set ambient_pa to the rig's ambient pressure)"
@@ -269,6 +283,42 @@ class ChannelMap:
     def sources(self) -> set[str]:
         """Source kinds this map reads."""
         return {e.source for e in self.entries}
+
+    def with_database_units(self, database: Any) -> ChannelMap:
+        """The map with each CAN entry that has no ``unit`` given its DBC signal's unit.
+
+        Raises
+        ------
+        ConfigError
+            A signal without a unit in the database, or one of the wrong dimension (naming the
+            entry and the database's spelling).
+        """
+        entries = list(self.entries)
+        changed = False
+        for i, e in enumerate(entries):
+            if e.unit is not None or e.source != "can":
+                continue
+            try:
+                sig = database.db.get_message_by_name(e.message).get_signal_by_name(e.signal)
+            except KeyError:
+                continue  # reported by the decoder, with close names
+            unit = (sig.unit or "").strip()
+            if not unit:
+                raise ConfigError(
+                    f"{self.label(i)}: no unit in the map and none in {database.path.name} "
+                    f"for {e.message}.{e.signal}: give unit"
+                )
+            want = channel_unit(e.channel)
+            try:
+                conversion(unit, want)
+            except PumpfdiError as exc:
+                raise ConfigError(
+                    f"{self.label(i)}: the DBC's unit of {e.message}.{e.signal}: {exc}; "
+                    f"{e.channel} is in {want} (give unit in the map)"
+                ) from None
+            entries[i] = e.model_copy(update={"unit": unit})
+            changed = True
+        return ChannelMap(self.path, self.meta, tuple(entries)) if changed else self
 
     def dbc_path(self) -> Path | None:
         """The CAN database named by ``meta.dbc`` (relative to the map file), if any."""

@@ -17,6 +17,7 @@ stderr noise, files left behind), the worst peak RSS of a worker and the wall ti
 from __future__ import annotations
 
 import argparse
+import shutil
 import sys
 import tempfile
 import time
@@ -29,6 +30,7 @@ def main() -> int:
     ap.add_argument("--count", type=int, default=10_000)
     ap.add_argument("--batch", type=int, default=500)
     ap.add_argument("--seed", type=int, default=1000)
+    ap.add_argument("--keep", default="fuzz-failures", help="folder for files that went wrong")
     args = ap.parse_args()
     sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
     from tests.replay import fuzzlib
@@ -44,17 +46,23 @@ def main() -> int:
             cases = fuzzlib.make_cases(Path(tmp), n, seed=args.seed + b)
             kinds.update(c["kind"] for c in cases)
             results, mb = fuzzlib.run_worker(cases, Path(tmp), timeout_s=7200)
-        peak = max(peak, mb)
-        total.update(fuzzlib.summary(results))
-        bad += [r for r in results if "traceback" in r or r.get("hang") or r.get("memory")
-                or r.get("noise") or r.get("leftovers")]  # fmt: skip
+            peak = max(peak, mb)
+            total.update(fuzzlib.summary(results))
+            new = [r for r in results if "traceback" in r or r.get("hang") or r.get("memory")
+                   or r.get("noise") or r.get("leftovers")]  # fmt: skip
+            keep = Path(args.keep)
+            for r in new:  # keep the file that went wrong, to reproduce it
+                keep.mkdir(parents=True, exist_ok=True)
+                log = Path(str(r["case"]["log"]))  # type: ignore[index]
+                if log.exists():
+                    shutil.copy(log, keep / log.name)
+                print("BAD", r, flush=True)
+            bad += new
         print(f"{start + n} files: {dict(total)} (peak RSS {peak:.0f} MB)", flush=True)
     took = time.perf_counter() - t0
     print(f"files {args.count}, mutations {dict(kinds)}")
     print(f"counts {dict(total)}")
     print(f"worst worker peak RSS {peak:.0f} MB, wall time {took / 60:.1f} min")
-    for r in bad[:20]:
-        print("BAD", r)
     return 1 if bad else 0
 
 

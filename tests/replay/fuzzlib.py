@@ -33,8 +33,11 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[2]
 SHARED = ROOT.parent / "shared" / "data" / "replay"
 
-#: Seconds one CLI call may take before it counts as a hang.
+#: CPU seconds one CLI call may use before it counts as a hang (CPU time, not wall time: on
+#: a machine shared by other jobs a starved call is slow, not hung). [s]
 CALL_S = 30
+#: Wall seconds before a call that does not use the CPU (blocked) counts as a hang. [s]
+WALL_S = 600
 #: Address-space limit of the worker (numpy, pandas, pyarrow and numba need ~2 GB of mappings
 #: before any data; the issue's failure mode took 15.5 GB). [bytes]
 LIMIT_BYTES = 4 << 30
@@ -181,7 +184,8 @@ def _call(argv: list[str]) -> dict[str, Any]:
 
     out, err = io.StringIO(), io.StringIO()
     rec: dict[str, Any] = {"argv": argv}
-    signal.alarm(CALL_S)
+    signal.setitimer(signal.ITIMER_PROF, CALL_S)
+    signal.alarm(WALL_S)
     try:
         with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
             rec["code"] = main(argv)
@@ -192,6 +196,7 @@ def _call(argv: list[str]) -> dict[str, Any]:
     except BaseException as exc:  # a traceback the CLI let through
         rec["traceback"] = f"{type(exc).__name__}: {exc}"[:300]
     finally:
+        signal.setitimer(signal.ITIMER_PROF, 0)
         signal.alarm(0)
     text = err.getvalue()
     lines = [x for x in text.splitlines() if x.strip()]
@@ -209,6 +214,7 @@ def worker(cases_file: str, results_file: str) -> None:
 
     warnings.simplefilter("ignore")  # a library warning is not a crash; stderr is checked
     signal.signal(signal.SIGALRM, _on_alarm)
+    signal.signal(signal.SIGPROF, _on_alarm)
     cases = json.loads(Path(cases_file).read_text())
     with Path(results_file).open("w") as fh:
         for c in cases:
@@ -223,6 +229,7 @@ def worker(cases_file: str, results_file: str) -> None:
             b["leftovers"] = leftovers
             out.unlink(missing_ok=True)
             for rec in (a, b):
+                rec["case"] = c
                 rec["kind"] = c["kind"]
                 fh.write(json.dumps(rec) + "\n")
             fh.flush()

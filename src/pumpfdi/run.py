@@ -264,6 +264,81 @@ class Run:
         raise PumpfdiError(f"{where(path)}: unknown run format {suffix!r} (use .parquet or .csv)")
 
 
+class RunParquetWriter:
+    """A Run written to Parquet block by block (the layout :meth:`Run.read_parquet` reads).
+
+    For outputs too large to hold (the streamed replay): float64 columns ``time_s`` first,
+    one row group per :meth:`write` call, and the metadata (only known at the end) as the
+    footer's key-value metadata under ``pumpfdi``; the Arrow schema is not stored, so readers
+    take the footer's metadata as the schema metadata, as for :meth:`Run.to_parquet`.
+
+    Parameters
+    ----------
+    path : str or path
+        The file to fill (a temporary file of :func:`pumpfdi.atomic.atomic_output`).
+    channels : list of str
+        Canonical channels after ``time_s``.
+    """
+
+    def __init__(self, path: str | PathLike[str], channels: list[str]) -> None:
+        import pyarrow.parquet as pq
+
+        self.path = Path(path)
+        self.channels = list(channels)
+        self._writer: Any = pq.ParquetWriter(self.path, self._schema(self.channels),
+                                             store_schema=False)  # fmt: skip
+
+    @staticmethod
+    def _schema(channels: list[str]) -> Any:
+        import pyarrow as pa
+
+        return pa.schema([(n, pa.float64()) for n in ["time_s", *channels]])
+
+    def write(self, block: np.ndarray) -> None:
+        """Append rows: ``block[:, 0]`` is ``time_s``, then one column per channel."""
+        import pyarrow as pa
+
+        table = pa.Table.from_arrays(
+            [pa.array(block[:, k]) for k in range(block.shape[1])],
+            schema=self._schema(self.channels),
+        )
+        self._writer.write_table(table)
+
+    def close(self, meta: dict[str, Any], keep: list[str] | None = None) -> Path:
+        """Finish with the metadata; only the channels in ``keep`` (default all) remain."""
+        import os
+
+        import pyarrow.parquet as pq
+
+        text = json.dumps(_jsonable(meta), sort_keys=True)
+        if keep is None or keep == self.channels:
+            self._writer.add_key_value_metadata({_META_KEY.decode(): text})
+            self._writer.close()
+            return self.path
+        self._writer.close()  # rare: drop columns that never had data, group by group
+        names = ["time_s", *keep]
+        src = pq.ParquetFile(self.path)
+        again = self.path.with_name(self.path.name + ".cols")
+        try:
+            w = pq.ParquetWriter(again, self._schema(keep), store_schema=False)
+            for g in range(src.num_row_groups):
+                w.write_table(src.read_row_group(g, columns=names))
+            w.add_key_value_metadata({_META_KEY.decode(): text})
+            w.close()
+            src.close()
+            os.replace(again, self.path)
+        finally:
+            again.unlink(missing_ok=True)
+        return self.path
+
+    def abort(self) -> None:
+        """Close without finishing (the caller discards the file)."""
+        try:
+            self._writer.close()
+        except Exception:  # a broken writer: the file is discarded anyway
+            return
+
+
 def _check_table(df: pd.DataFrame, what: str) -> None:
     """Raise unless ``df`` has a finite, strictly increasing ``time_s`` and canonical columns."""
     if not isinstance(df, pd.DataFrame):

@@ -311,7 +311,6 @@ def replay_to_parquet(
             sink.close(run_meta(plan.cmap, report, plan.meta))
         except BaseException:
             sink.abort()
-            tmp.with_name(tmp.name + ".cols").unlink(missing_ok=True)
             raise
     return report
 

@@ -27,10 +27,7 @@ CSV/Parquet tables (chunks, record batches).
 
 from __future__ import annotations
 
-import contextlib
-import json
 import math
-import os
 from collections.abc import Iterator
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -53,7 +50,7 @@ from pumpfdi.replay.merge import (
     check_size,
 )
 from pumpfdi.replay.report import FileReport, ReplayReport
-from pumpfdi.run import Run
+from pumpfdi.run import Run, RunParquetWriter
 
 Array = npt.NDArray[np.float64]
 
@@ -549,13 +546,12 @@ class RunCollector:
 
 
 class ParquetSink:
-    """Sink writing Parquet row groups (the layout :meth:`pumpfdi.Run.read_parquet` reads).
+    """Sink writing Parquet row groups through :class:`pumpfdi.run.RunParquetWriter` (the
+    Run's one Parquet layout).
 
     Rows go to ``path`` (the temporary file of :func:`pumpfdi.atomic.atomic_output`, renamed
-    over the target by the caller when complete). The Run metadata (the report is only complete
-    at the end) is written into the footer's key-value metadata under ``pumpfdi`` when the file
-    is closed; the Arrow schema is not stored (all columns are float64), so readers take the
-    footer's metadata as the schema metadata.
+    over the target by the caller when complete); the Run metadata (the report is only complete
+    at the end) is written when the file is closed.
 
     Parameters
     ----------
@@ -567,28 +563,20 @@ class ParquetSink:
 
     def __init__(self, path: Path, rows_per_group: int | None = None) -> None:
         self.path = path
-        self.tmp = path
         self.rows_per_group = rows_per_group
         self.names: list[str] = []
         self.pending: list[Array] = []
         self.pending_rows = 0
-        self.writer: Any = None
+        self.writer: RunParquetWriter | None = None
         self.rows = 0
         self.keep: list[int] = []
 
-    def _schema(self, names: list[str]) -> Any:
-        import pyarrow as pa
-
-        return pa.schema([(n, pa.float64()) for n in ["time_s", *names]])
-
     def open(self, names: list[str]) -> None:
         """Start (see :class:`Sink`)."""
-        import pyarrow.parquet as pq
-
         self.names = names
         if self.rows_per_group is None:
             self.rows_per_group = max(256, GROUP_BYTES // (8 * (len(names) + 1)))
-        self.writer = pq.ParquetWriter(self.tmp, self._schema(names), store_schema=False)
+        self.writer = RunParquetWriter(self.path, names)
 
     def write(self, time_s: Array, columns: list[Array]) -> None:
         """Append rows (see :class:`Sink`). [s]"""
@@ -598,28 +586,20 @@ class ParquetSink:
             self._flush()
 
     def _flush(self) -> None:
-        import pyarrow as pa
-
         if not self.pending:
             return
         block = np.concatenate(self.pending) if len(self.pending) > 1 else self.pending[0]
         self.pending, self.pending_rows = [], 0
-        table = pa.Table.from_arrays(
-            [pa.array(block[:, k]) for k in range(block.shape[1])],
-            schema=self._schema(self.names),
-        )
-        self.writer.write_table(table)
+        assert self.writer is not None
+        self.writer.write(block)
         self.rows += block.shape[0]
 
     def abort(self) -> None:
-        """Close the writer and empty the file (the caller's atomic output removes it)."""
+        """Close the writer (the caller's atomic output removes the file)."""
         if self.writer is not None:
-            with contextlib.suppress(Exception):  # a broken writer: the file goes anyway
-                self.writer.close()
+            self.writer.abort()
             self.writer = None
         self.pending = []
-        with contextlib.suppress(OSError):
-            self.tmp.write_bytes(b"")
 
     def close(self, meta: dict[str, Any]) -> Path:
         """Finish the file with the metadata; drop columns not in ``keep`` (never had samples).
@@ -634,26 +614,8 @@ class ParquetSink:
         Path
             The written file.
         """
-        import pyarrow.parquet as pq
-
-        keep = self.keep
         self._flush()
-        text = json.dumps(meta, sort_keys=True)
-        if len(keep) == len(self.names):
-            self.writer.add_key_value_metadata({"pumpfdi": text})
-            self.writer.close()
-            self.writer = None
-        else:  # rare: an optional entry without data; rewrite row group by row group
-            self.writer.close()
-            self.writer = None
-            names = ["time_s", *(self.names[k] for k in keep)]
-            src = pq.ParquetFile(self.tmp)
-            again = self.tmp.with_name(self.tmp.name + ".cols")
-            w = pq.ParquetWriter(again, self._schema(names[1:]), store_schema=False)
-            for g in range(src.num_row_groups):
-                w.write_table(src.read_row_group(g, columns=names))
-            w.add_key_value_metadata({"pumpfdi": text})
-            w.close()
-            src.close()
-            os.replace(again, self.tmp)
-        return self.path
+        assert self.writer is not None
+        out = self.writer.close(meta, [self.names[k] for k in self.keep])
+        self.writer = None
+        return out

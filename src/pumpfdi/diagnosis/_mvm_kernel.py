@@ -19,6 +19,7 @@ import numpy as np
 from numba import njit
 
 from pumpfdi.diagnosis import _mvm_laws as lw
+from pumpfdi.physics.orifices import kidney_slot_area_m2
 
 # ---------------------------------------------------------------- state slots
 PA: Final = 0
@@ -29,15 +30,16 @@ N_P: Final = 4
 G_AB: Final = 4
 G_AD: Final = 5
 G_BD: Final = 6
-A_LA: Final = 7
-A_LB: Final = 8
-X_AIR: Final = 9
-C_V: Final = 10
-C_F: Final = 11
-B_PA: Final = 12
-P0_ACC: Final = 13
-A_LOAD: Final = 14
-NX: Final = 15
+K_COU: Final = 7
+A_LA: Final = 8
+A_LB: Final = 9
+X_AIR: Final = 10
+C_V: Final = 11
+C_F: Final = 12
+B_PA: Final = 13
+C_ACC: Final = 14
+A_LOAD: Final = 15
+NX: Final = 16
 
 # ---------------------------------------------------------------- input slots
 U_OM: Final = 0  # shaft speed [rad/s]
@@ -56,11 +58,13 @@ CONSTANT_NAMES: Final[tuple[str, ...]] = (
     "line_b_volume_m3",
     "chamber_a_volume_m3",
     "chamber_b_volume_m3",
-    "odc_volume_m3",
-    "idc_volume_m3",
+    "compression_a_fwd_m3",
+    "compression_b_fwd_m3",
+    "compression_a_rev_m3",
+    "compression_b_rev_m3",
     "case_volume_m3",
     "case_acc_conductance_m3_s_pa",
-    "acc_gas_volume_m3",
+    "acc_ref_pressure_pa",
     "acc_polytropic_index",
     "acc_port_volume_m3",
     "cv_crack_dp_pa",
@@ -74,12 +78,13 @@ CONSTANT_NAMES: Final[tuple[str, ...]] = (
     "wall_bulk_modulus_pa",
     "bulk_modulus_slope",
     "air_ref_pressure_pa",
-    "couette_m3_rad",
     "torque_displacement_m3_rad",
-    "hydrodynamic_m5",
     "speed_smoothing_rad_s",
     "dp_smoothing_pa",
     "load_code",
+    "torque_map_speed_rad_s",
+    "torque_map_dp_pa",
+    *(f"torque_map_{d}_{j}_{k}_n_m" for d in ("fwd", "rev") for j in range(6) for k in range(2)),
 )
 K_D: Final = 0
 K_NP: Final = 1
@@ -87,30 +92,34 @@ K_VLA: Final = 2
 K_VLB: Final = 3
 K_VCHA: Final = 4
 K_VCHB: Final = 5
-K_VODC: Final = 6
-K_VIDC: Final = 7
-K_VCASE: Final = 8
-K_GCA: Final = 9
-K_ACCV0: Final = 10
-K_ACCN: Final = 11
-K_ACCVP: Final = 12
-K_CVCR: Final = 13
-K_CVFU: Final = 14
-K_CVAR: Final = 15
-K_RVSET: Final = 16
-K_RVFU: Final = 17
-K_RVAR: Final = 18
-K_CD: Final = 19
-K_DPL: Final = 20
-K_KW: Final = 21
-K_KP: Final = 22
-K_PATM: Final = 23
-K_KCOU: Final = 24
-K_DT: Final = 25
-K_KH: Final = 26
+K_VAF: Final = 6
+K_VBF: Final = 7
+K_VAR: Final = 8
+K_VBR: Final = 9
+K_VCASE: Final = 10
+K_GCA: Final = 11
+K_ACCP: Final = 12
+K_ACCN: Final = 13
+K_ACCVP: Final = 14
+K_CVCR: Final = 15
+K_CVFU: Final = 16
+K_CVAR: Final = 17
+K_RVSET: Final = 18
+K_RVFU: Final = 19
+K_RVAR: Final = 20
+K_CD: Final = 21
+K_DPL: Final = 22
+K_KW: Final = 23
+K_KP: Final = 24
+K_PATM: Final = 25
+K_DT: Final = 26
 K_OMS: Final = 27
 K_DPS: Final = 28
 K_LOAD: Final = 29
+K_TMW: Final = 30
+K_TMP: Final = 31
+K_TM: Final = 32
+TM_SPEEDS: Final = 6  # torque map speed nodes 0, 1/4, ..., 5/4 of torque_map_speed_rad_s
 NC: Final = len(CONSTANT_NAMES)
 
 LOAD_ORIFICE: Final = 0
@@ -222,6 +231,25 @@ def _relief_valve(
     _book(nn, dn, line, PS, q, g, rl, drl, r_s, dr_s)
 
 
+@njit(cache=True, inline="always")
+def _torque_map(c: np.ndarray, om: float, dp: float) -> tuple[float, float]:
+    """Hydraulic torque (other than ``D_t dp``) from the chamber-model map: piecewise linear
+    in ``|w|`` (nodes ``0 .. 5/4`` of the map speed, extrapolated beyond), linear in the
+    pressure rise of the delivering port ``dp sgn(w)``; odd in ``w``. Returns the torque and
+    its derivative w.r.t. ``p_A - p_B``. [N m], [N m/Pa]"""
+    sgn = 1.0 if om >= 0.0 else -1.0
+    base = K_TM + (0 if om >= 0.0 else 2 * TM_SPEEDS)
+    s = abs(om) / (0.25 * c[K_TMW])
+    j = min(int(s), TM_SPEEDS - 2)
+    f = s - j
+    i0 = base + 2 * j
+    i1 = i0 + 2
+    t0 = (1.0 - f) * c[i0] + f * c[i1]  # at zero pressure rise
+    t1 = (1.0 - f) * c[i0 + 1] + f * c[i1 + 1]  # at the map's pressure rise
+    u = dp * sgn / c[K_TMP]
+    return sgn * ((1.0 - u) * t0 + u * t1), (t1 - t0) / c[K_TMP]
+
+
 @njit(cache=True)
 def evaluate(
     x: np.ndarray,
@@ -273,8 +301,8 @@ def evaluate(
     dppb[PB] = dr_b * c[K_D] * om
     nu_p = c[K_NP] * max(om, 0.0) / (2.0 * math.pi)
     nu_m = c[K_NP] * max(-om, 0.0) / (2.0 * math.pi)
-    k_a = nu_p * c[K_VODC] + nu_m * c[K_VIDC]
-    k_b = nu_p * c[K_VIDC] + nu_m * c[K_VODC]
+    k_a = nu_p * c[K_VAF] + nu_m * c[K_VAR]
+    k_b = nu_p * c[K_VBF] + nu_m * c[K_VBR]
     i_ba, d1, d2, dx = lw.compression_integral(pb, pa, x0, k0t, kp, patm)
     ppa -= k_a * i_ba
     dppa[PB] -= k_a * d1
@@ -291,18 +319,21 @@ def evaluate(
         dn[PA, j] += dppa[j]
         dn[PB, j] -= dppb[j]
     # Couette drag of the pistons: case -> A and B -> case (003 eq. 3, first row, v term)
-    qc = c[K_KCOU] * om
+    qc = x[K_COU] * om
     g[:] = 0.0
+    g[K_COU] = om
     _book(nn, dn, PC, PA, qc, g, r_c, dr_c, r_a, dr_a)
     fca = 0.5 * (r_c + r_a)
     ppa += qc * fca
     dppa[PC] += 0.5 * qc * dr_c
     dppa[PA] += 0.5 * qc * dr_a
+    dppa[K_COU] += om * fca
     _book(nn, dn, PB, PC, qc, g, r_b, dr_b, r_c, dr_c)
     fbc = 0.5 * (r_b + r_c)
     ppb += qc * fbc
     dppb[PB] += 0.5 * qc * dr_b
     dppb[PC] += 0.5 * qc * dr_c
+    dppb[K_COU] += om * fbc
 
     # ------------------------------------------------ leakage (health parameters)
     ga = x[G_AD] * u[U_SA] / mur
@@ -388,7 +419,7 @@ def evaluate(
     cap[PC] = c[K_VCASE] / ke_c
     dcap_p[PC] = -c[K_VCASE] * dke_c / (ke_c * ke_c)
     dcap_x[PC] = -c[K_VCASE] * dkx_c / (ke_c * ke_c)
-    ca, dca_p, dca_p0 = lw.accumulator_capacitance(ps, x[P0_ACC], c[K_ACCV0], c[K_ACCN])
+    ca, dca_p, dca_c = lw.accumulator_capacitance_ref(ps, x[C_ACC], c[K_ACCP], c[K_ACCN])
     vp = c[K_ACCVP]
     cap[PS] = ca + vp / ke_s
     dcap_p[PS] = dca_p - vp * dke_s / (ke_s * ke_s)
@@ -407,7 +438,7 @@ def evaluate(
         jac[i, i] -= f[i] * (drr[i] * cap[i] + rr[i] * dcap_p[i]) / den
         jac[i, X_AIR] -= f[i] * rr[i] * dcap_x[i] / den
         if i == PS:
-            jac[i, P0_ACC] -= f[i] * rr[i] * dca_p0 / den
+            jac[i, C_ACC] -= f[i] * rr[i] * dca_c / den
     if not want_h:
         return
 
@@ -446,17 +477,17 @@ def evaluate(
     h[M_QD] = qca * fcs / r_c
     hj[M_QD, PC] = (c[K_GCA] * fcs + qca * 0.5 * dr_c) / r_c - qca * fcs * dr_c / (r_c * r_c)
     hj[M_QD, PS] = (-c[K_GCA] * fcs + qca * 0.5 * dr_s) / r_c
-    # shaft torque: displacement torque, hydrodynamic loss, Wilson viscous + Coulomb friction
+    # shaft torque: displacement torque, hydraulic torque map (chamber model), Wilson viscous
+    # and Coulomb friction
     dp = pa - pb
     eps = c[K_DPS]
     adp = math.sqrt(dp * dp + eps * eps)
     oms = c[K_OMS]
     sg = om / math.sqrt(om * om + oms * oms)
     d = c[K_D]
-    h[M_TQ] = (
-        c[K_DT] * dp + c[K_KH] * rho * om * abs(om) + x[C_V] * mur * om + x[C_F] * d * adp * sg
-    )
-    hj[M_TQ, PA] = c[K_DT] + x[C_F] * d * dp / adp * sg
+    th, dth = _torque_map(c, om, dp)
+    h[M_TQ] = c[K_DT] * dp + th + x[C_V] * mur * om + x[C_F] * d * adp * sg
+    hj[M_TQ, PA] = c[K_DT] + dth + x[C_F] * d * dp / adp * sg
     hj[M_TQ, PB] = -hj[M_TQ, PA]
     hj[M_TQ, C_V] = mur * om
     hj[M_TQ, C_F] = d * adp * sg
@@ -588,3 +619,109 @@ def propagate(
     for i in range(NX):
         x_out[i] = xk[i]
     return fails
+
+
+# ---------------------------------------------------------------- one chamber over a revolution
+#: Slots of the geometry vector of :func:`chamber_revolution`.
+CHAMBER_GEOMETRY: Final[tuple[str, ...]] = (
+    "piston_area_m2",
+    "stroke_amplitude_m",
+    "dead_volume_m3",
+    "slot_a_start_rad",
+    "slot_a_end_rad",
+    "slot_b_start_rad",
+    "slot_b_end_rad",
+    "port_width_rad",
+    "slot_full_area_m2",
+    "groove_angle_rad",
+    "groove_area_m2",
+    "slot_discharge_coefficient",
+    "orifice_laminar_dp_pa",
+    "leak_conductance_m3_s_pa",
+    "bulk_modulus_slope",
+    "air_ref_pressure_pa",
+)
+
+
+@njit(cache=True)
+def chamber_revolution(
+    geo: np.ndarray,
+    om: float,
+    pa: float,
+    pb: float,
+    pc: float,
+    rho: float,
+    k0t: float,
+    x0: float,
+    steps: int,
+    turns: int,
+) -> tuple[float, float, float, float]:
+    """Periodic pressure of one chamber between ports held at ``pa``/``pb`` (the prototype's
+    ``ports`` test), in the angle domain: ``dp/dphi = K_e/(V w) (Q_slots - Q_leak - dV/dt)``
+    (``000`` eq. 3; kidney slots ``physics.orifices``, orifice law ``002`` eq. 17), backward
+    Euler with ``steps`` per revolution (stiff: an open slot relaxes the chamber in
+    microseconds). Returns the last of ``turns`` revolutions' means: booked flow into the
+    chamber from A and from B, leakage to the case [m3/s], and the pressure torque
+    ``(p - p_C) S a sin(phi)`` [N m] of one piston."""
+    ap = geo[0]
+    a = geo[1]
+    v0 = geo[2]
+    w = geo[7]
+    full = geo[8]
+    gang = geo[9]
+    garea = geo[10]
+    cd = geo[11]
+    dpl = geo[12]
+    gl = geo[13]
+    kp = geo[14]
+    patm = geo[15]
+    dphi = 2.0 * math.pi / steps
+    sgn = 1.0 if om >= 0.0 else -1.0
+    dt = dphi / abs(om)
+    p = 0.5 * (pa + pb)
+    r_a, _ = lw.density_ratio(pa, k0t, kp, patm)
+    r_b, _ = lw.density_ratio(pb, k0t, kp, patm)
+    r_c, _ = lw.density_ratio(pc, k0t, kp, patm)
+    qa = 0.0
+    qb = 0.0
+    ql = 0.0
+    tq = 0.0
+    for _turn in range(turns):
+        qa = 0.0
+        qb = 0.0
+        ql = 0.0
+        tq = 0.0
+        for k in range(steps):
+            phi = sgn * (k + 1) * dphi
+            vol = v0 + ap * a * (1.0 + math.cos(phi))
+            vrate = -ap * a * om * math.sin(phi)
+            aa = kidney_slot_area_m2(phi, geo[3], geo[4], w, full, gang, garea)
+            ab = kidney_slot_area_m2(phi, geo[5], geo[6], w, full, gang, garea)
+            pn = p
+            for _ in range(30):
+                r_i, dr_i = lw.density_ratio(pn, k0t, kp, patm)
+                q1, d1, _ = lw.orifice(aa, pa - pn, rho, cd, dpl)
+                q2, d2, _ = lw.orifice(ab, pb - pn, rho, cd, dpl)
+                f1 = 0.5 * (r_i + r_a)
+                f2 = 0.5 * (r_i + r_b)
+                f3 = 0.5 * (r_i + r_c)
+                inflow = q1 * f1 + q2 * f2 - gl * (pn - pc) * f3
+                dinfl = -d1 * f1 - d2 * f2 - gl * f3 + 0.5 * dr_i * (q1 + q2 - gl * (pn - pc))
+                ke, dke, _ = lw.effective_modulus(pn, x0, k0t, kp, patm)
+                cap = vol / ke
+                res = cap * r_i * (pn - p) / dt - (inflow - r_i * vrate)
+                dres = (cap * r_i / dt + (cap * dr_i - r_i * vol * dke / (ke * ke)) * (pn - p) / dt
+                        - dinfl + dr_i * vrate)  # fmt: skip
+                step = res / dres
+                pn -= step
+                if abs(step) < 1e-3:
+                    break
+            p = pn
+            r_i, _ = lw.density_ratio(p, k0t, kp, patm)
+            q1, _, _ = lw.orifice(aa, pa - p, rho, cd, dpl)
+            q2, _, _ = lw.orifice(ab, pb - p, rho, cd, dpl)
+            qa += q1 * 0.5 * (r_i + r_a)
+            qb += q2 * 0.5 * (r_i + r_b)
+            ql += gl * (p - pc) * 0.5 * (r_i + r_c)
+            tq += (p - pc) * ap * a * math.sin(phi)
+    return qa / steps, qb / steps, ql / steps, tq / steps

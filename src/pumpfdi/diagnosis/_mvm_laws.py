@@ -173,3 +173,17 @@ def accumulator_capacitance(p: float, p0: float, v0: float, n: float) -> tuple[f
         inv * p0n / p0 * psn * q + p0n * (-inv - 1.0) * psn / ps * dps0 * q + p0n * psn * dq0
     )
     return c, dc_dp, dc_dp0
+
+
+@register_jitable
+def accumulator_capacitance_ref(
+    p: float, c_ref: float, p_ref: float, n: float
+) -> tuple[float, float, float]:
+    """Accumulator gas capacitance from its value ``c_ref`` at ``p_ref``, polytropic gas above
+    the pre-charge: ``C = c_ref (p_ref / p)^(1 + 1/n)`` (the ratio of
+    ``physics.components.accumulator_capacitance_m3_pa`` at two pressures above its corner,
+    Merritt 1967). Returns ``(C, dC/dp, dC/dc_ref)`` in [m3/Pa], [m3/Pa2], [-]."""
+    e = 1.0 + 1.0 / n
+    ratio = (p_ref / p) ** e
+    c = c_ref * ratio
+    return c, -e * c / p, ratio

@@ -278,6 +278,7 @@ class ExtendedKalmanFilter:
         z: npt.ArrayLike,
         u: Array,
         counts: npt.ArrayLike | None = None,
+        extra_variance: npt.ArrayLike | None = None,
     ) -> UpdateStep:
         """Measurement update with the channels of ``z`` that are finite.
 
@@ -291,6 +292,9 @@ class ExtendedKalmanFilter:
             Model inputs at the time of ``z``.
         counts : array_like or None
             Samples averaged into each value of ``z`` (default 1); 0 marks a missing channel.
+        extra_variance : array_like or None
+            Variance added to each channel for this update only (adaptive measurement noise,
+            e.g. estimated from the data); default none. [measurement units^2]
 
         Returns
         -------
@@ -315,6 +319,11 @@ class ExtendedKalmanFilter:
         H = H[idx]
         R = self._r[np.ix_(idx, idx)] / np.sqrt(np.outer(k[idx], k[idx]))
         R = R + np.diag(self._floor[idx])
+        if extra_variance is not None:
+            ev = np.asarray(extra_variance, dtype=float).reshape(-1)
+            if ev.size != zz.size or not np.all(np.isfinite(ev)) or np.any(ev < 0):
+                raise ConfigError(f"update: extra_variance must be {zz.size} finite values >= 0")
+            R = R + np.diag(ev[idx])
         zl = zz[idx] - h + H @ x  # linearised measurement: filterpy's innovation = z - h(x)
         P = np.array(belief.P)
         x1, P1 = kf_update(x.reshape(-1, 1), P, zl.reshape(-1, 1), R, H)

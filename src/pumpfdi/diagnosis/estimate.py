@@ -70,8 +70,11 @@ class EkfSettings:
     Attributes
     ----------
     max_window_s : float
-        Longest measurement window (below about 1400 rpm a piston pitch takes longer). Assumed
-        2.5 ms, under the 1.5-2 ms line time constant of an orifice load doubled. [s]
+        Longest measurement window. Assumed 4 ms: a full piston pitch down to 2100 rpm (the
+        pre-flight holds run at 3000-4000 rpm), about twice the 1.5-2 ms line time constant of
+        the orifice load. [s]
+    window_pitches : int
+        Piston pitches per window. [-]
     substep_s : float
         Backward-Euler step of the model between updates; 0 = the run's sample interval. [s]
     prior_rel : float
@@ -87,9 +90,10 @@ class EkfSettings:
     bias_sigma_pa : float
         Prior standard deviation of the port A sensor offset. Assumed 5 bar, the range of
         ``faults/pressure_sensor_bias.toml``. [Pa]
-    precharge_rel : float
-        Prior standard deviation of the accumulator pre-charge relative to nominal. Assumed
-        0.25 (half of ``faults/accumulator_precharge_loss.toml``'s 50 % loss). [-]
+    accumulator_rel : float
+        Prior standard deviation of the accumulator gas capacitance relative to nominal.
+        Assumed 0.25 (``faults/accumulator_precharge_loss.toml``'s 50 % pre-charge loss takes
+        39 % off it). [-]
     load_area_rel_known : float
         Prior relative standard deviation of a load orifice area given by the run or the
         caller. Assumed 1 %: a calibrated test orifice. [-]
@@ -97,22 +101,26 @@ class EkfSettings:
         The same when the area had to be taken from the shipped pre-flight profile. [-]
     random_walk_rel : float
         Random-walk rate of every parameter: standard deviation per square-root second,
-        relative to its prior standard deviation. Assumed 0.05 (health drifts over flights, not
+        relative to its prior standard deviation. Assumed 0.01 (health drifts over flights, not
         within a 0.5 s check; a small rate keeps the filter from locking onto a model error).
         [-]
     flow_noise_m3_s : float
         Unmodelled flow at each node (process noise), as a white-noise level over
-        ``flow_noise_time_s``. Assumed 2e-7 m3/s, the largest revolution-mean flow error of the
-        mean-value model against the converged prototype on the pre-flight profile
-        (docs/validation.md). [m3/s]
+        ``flow_noise_time_s``. Assumed 1e-6 m3/s: five times the largest revolution-mean flow
+        error of the mean-value model against the converged prototype on the nominal
+        pre-flight profile (2e-7 m3/s, docs/validation.md), so that the pressure states follow
+        their sensors and a model error is not forced into the parameters (the friction
+        estimates, which read the pressure states through the torque, need this; tuned on the
+        tuning cases of docs/validation.md). [m3/s]
     flow_noise_time_s : float
         Correlation time of that flow error. Assumed 1 ms, a revolution at 4000 rpm. [s]
     model_error : tuple of float
         Standard deviation of the model error of each window mean, in the order of
         :data:`pumpfdi.diagnosis.mvm.MEASUREMENTS`: the rms window-mean error of the
         mean-value model against the converged prototype on the nominal pre-flight profile
-        (pressures 0.04 / 0.12 / 0.0015 / 0.0003 bar, flows 1.0 / 1.5 / 1.3 e-7 m3/s, torque
-        5 mN m, docs/validation.md). [SI]
+        at 40 degC (open loop: pressures 0.06 / 0.12 / 0.0016 / 0.0003 bar, flows
+        2.2 / 1.9 / 1.5 e-7 m3/s; torque 2.2 mN m at the prototype's own pressures, the way
+        the filter reads it; ``tests/diagnosis/test_mvm.py`` keeps them within 1.5 x). [SI]
     pressure_sigma0_pa : float
         Initial standard deviation of the node pressures. Assumed 1 bar. [Pa]
     nis_alpha : float
@@ -126,19 +134,20 @@ class EkfSettings:
         cannot represent) exceeds it by orders of magnitude. [-]
     """
 
-    max_window_s: float = 2.5e-3
+    max_window_s: float = 4e-3
+    window_pitches: int = 1
     substep_s: float = 0.0
     prior_rel: float = 1.0
     leak_area_sigma_m2: float = 2e-8
     air_fraction_sigma: float = 0.01
     bias_sigma_pa: float = 5e5
-    precharge_rel: float = 0.25
+    accumulator_rel: float = 0.25
     load_area_rel_known: float = 0.01
     load_area_rel_unknown: float = 0.3
-    random_walk_rel: float = 0.05
-    flow_noise_m3_s: float = 2e-7
+    random_walk_rel: float = 0.01
+    flow_noise_m3_s: float = 1e-6
     flow_noise_time_s: float = 1e-3
-    model_error: tuple[float, ...] = (4e3, 1.2e4, 150.0, 30.0, 1.0e-7, 1.5e-7, 1.3e-7, 5e-3)
+    model_error: tuple[float, ...] = (6e3, 1.2e4, 160.0, 30.0, 2.2e-7, 1.9e-7, 1.5e-7, 2.2e-3)
     pressure_sigma0_pa: float = 1e5
     nis_alpha: float = 0.01
     nis_window: int = 25
@@ -220,6 +229,10 @@ class HealthEstimate:
         Estimates over time.
     provenance : dict
         What made it: versions, pump, run, settings, timing.
+    points : OperatingPoints or None
+        The run's window-mean operating points, over which the friction equivalents are
+        projected (pass them to :func:`pumpfdi.diagnosis.health.equivalent_health` to compute
+        the equivalents of another parameter set at the same conditions).
     """
 
     estimates: dict[str, float]
@@ -235,6 +248,7 @@ class HealthEstimate:
     samples_skipped: dict[str, int]
     trajectory: Trajectory = field(repr=False)
     provenance: dict[str, Any] = field(repr=False)
+    points: hp.OperatingPoints | None = field(default=None, repr=False)
 
     def to_dict(self, trajectory: bool = True) -> dict[str, Any]:
         """JSON-ready dict (floats, lists, strings; NaN kept as float NaN).
@@ -400,7 +414,7 @@ def estimate_health(
         )
     n_pistons = pump.geometry.n_pistons
     chans = (*K.MEASUREMENTS, "shaft_speed_rad_s", "temp_fluid_k")
-    win = measurement_windows(run, chans, n_pistons, st.max_window_s)
+    win = measurement_windows(run, chans, n_pistons, st.max_window_s, pitches=st.window_pitches)
     for c in present:
         if not np.any(win.count[:, chans.index(c)] > 0):
             skipped[c] = "no finite sample"
@@ -445,9 +459,13 @@ def estimate_health(
     if area is None:
         area = _preflight_orifice_m2()
         area_known = False
+    dp_win = np.abs(_fill(win.column("p_a_pa"), charge) - _fill(win.column("p_b_pa"), charge))
+    fast = np.abs(speed) > 0.9 * ref_w
+    ref_dp = float(np.median(dp_win[fast])) if np.any(fast) else 100e5
     mvm = MeanValueModel.for_pump(
         pump, load=load_name, reference_temp_k=ref_t, reference_speed_rad_s=ref_w,
-        options=options, max_speed_rad_s=float(np.max(np.abs(speed))) * 1.1 + 1.0,
+        reference_dp_pa=ref_dp, charge_pa=charge, options=options,
+        max_speed_rad_s=float(np.max(np.abs(speed))) * 1.1 + 1.0,
     )  # fmt: skip
     pts = hp.OperatingPoints(
         speed_rad_s=speed,
@@ -475,7 +493,10 @@ def estimate_health(
         q_rate[K.PS] = 0.0
     q_rate[K.N_P :] = (st.random_walk_rel * prior_sigma / scale[K.N_P :]) ** 2
     r_sample = np.array([_sensor_variance(run, c) for c in K.MEASUREMENTS])
+    zc0 = [chans.index(c) for c in K.MEASUREMENTS]
     floor = np.asarray(st.model_error, dtype=float) ** 2
+    # ripple beyond the sensor noise and the model-error floor, window by window
+    scatter = np.maximum(_window_scatter(win.mean[:, zc0], win.count[:, zc0], r_sample) - floor, 0)
     ekf = ExtendedKalmanFilter(model, np.diag(q_rate), np.diag(r_sample), floor)
     zc = [chans.index(c) for c in K.MEASUREMENTS]
     z_all = win.mean[:, zc].copy()
@@ -506,7 +527,7 @@ def estimate_health(
             if k:
                 dt = float(win.t_s[k] - win.t_s[k - 1])
                 belief = ekf.predict(belief, u[k - 1], u[k], dt).posterior
-            step = ekf.update(belief, z_all[k], u[k], cnt_all[k])
+            step = ekf.update(belief, z_all[k], u[k], cnt_all[k], extra_variance=scatter[k])
         except (FloatingPointError, np.linalg.LinAlgError) as exc:
             reason = f"filter failed at t = {win.t_s[k]:.4f} s: {exc}"
             break
@@ -564,7 +585,7 @@ def estimate_health(
         "estimator": "pumpfdi.diagnosis.estimate_health",
         "estimator_version": ESTIMATOR_VERSION,
         "pumpfdi_version": __version__,
-        "model": "mean-value model, 4 nodes + 11 augmented parameters (pumpfdi.diagnosis.mvm)",
+        "model": "mean-value model, 4 nodes + 12 augmented parameters (pumpfdi.diagnosis.mvm)",
         "filter": "extended Kalman filter on filterpy (Joseph form), shaft-synchronous windows",
         "pump_id": pump.id,
         "pump_params_hash": pump.params_hash,
@@ -575,6 +596,9 @@ def estimate_health(
         "load_orifice_area_m2": float(area),
         "load_orifice_area_from": "given or run metadata" if area_known else "preflight profile",
         "windows": int(nw),
+        "window_scatter_rms": {
+            c: float(np.sqrt(np.mean(v))) for c, v in zip(K.MEASUREMENTS, scatter.T, strict=True)
+        },
         "sample_rate_hz": run.sample_rate_hz,
         "settings": {k: (list(v) if isinstance(v, tuple) else v) for k, v in asdict(st).items()},
         "citations": list(CITATIONS),
@@ -594,7 +618,52 @@ def estimate_health(
         samples_skipped=samples_skipped,
         trajectory=traj,
         provenance=prov,
+        points=pts,
     )
+
+
+def _window_scatter(
+    mean: Array, count: npt.NDArray[np.int64], r_sample: Array, half: int = 3, span: int = 7
+) -> Array:
+    """Local variance of the window means about their trend, beyond what the sensor noise
+    explains: ripple the pitch-synchronous mean does not remove (a single worn piston puts it
+    on shaft order 1), added to the model-error floor of each channel at each window.
+
+    Covariance matching (R. K. Mehra, "Approaches to adaptive filtering", IEEE Trans. Autom.
+    Control 17(5), 1972, doi:10.1109/TAC.1972.1100100) on a proxy of the innovations: the
+    deviation of each window from the mean of its ``2 half`` neighbours (exact for a linear
+    trend), squared, robustly averaged (median / 0.455, the median of chi-square with one
+    degree of freedom) over the ``2 span + 1`` windows around it. Returns ``(k, m)``.
+    [measurement units^2]"""
+    k, m = mean.shape
+    out = np.zeros((k, m))
+    if k < 2 * half + 3:
+        return out
+    ker = np.ones(2 * half + 1)
+    ker[half] = 0.0
+    from numpy.lib.stride_tricks import sliding_window_view
+
+    for j in range(m):
+        x = mean[:, j]
+        ok = np.isfinite(x)
+        if ok.sum() < 2 * half + 3:
+            continue
+        xf = np.where(ok, x, 0.0)
+        n = np.convolve(ok.astype(float), ker, mode="same")
+        trend = np.convolve(xf, ker, mode="same") / np.maximum(n, 1.0)
+        d2 = np.where(ok & (n == 2 * half), (x - trend) ** 2, np.nan)
+        expected = r_sample[j] / np.maximum(count[:, j], 1) * (1.0 + 1.0 / (2 * half))
+        excess = d2 - expected
+        pad = np.concatenate([np.full(span, np.nan), excess, np.full(span, np.nan)])
+        win = sliding_window_view(pad, 2 * span + 1)
+        with np.errstate(all="ignore"):
+            import warnings
+
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore", RuntimeWarning)
+                med = np.nanmedian(win, axis=1)
+        out[:, j] = np.where(np.isfinite(med), np.maximum(med / 0.455, 0.0), 0.0)
+    return out
 
 
 def _fill(a: Array, default: float = math.nan) -> Array:
@@ -614,19 +683,21 @@ def _prior_sigma(
         "cross_port_conductance_m3_s_pa": st.prior_rel * nominal["cross_port_conductance_m3_s_pa"],
         "drain_a_conductance_m3_s_pa": st.prior_rel * nominal["drain_a_conductance_m3_s_pa"],
         "drain_b_conductance_m3_s_pa": st.prior_rel * nominal["drain_b_conductance_m3_s_pa"],
+        "piston_couette_m3_rad": st.prior_rel * nominal["piston_couette_m3_rad"],
         "check_a_leak_area_m2": st.leak_area_sigma_m2,
         "check_b_leak_area_m2": st.leak_area_sigma_m2,
         "air_fraction": st.air_fraction_sigma,
         "viscous_friction_n_m_s_rad": st.prior_rel * abs(nominal["viscous_friction_n_m_s_rad"]),
         "coulomb_friction_coefficient": st.prior_rel * abs(nominal["coulomb_friction_coefficient"]),
         "p_a_bias_pa": st.bias_sigma_pa,
-        "accumulator_precharge_pa": st.precharge_rel * nominal["accumulator_precharge_pa"],
+        "accumulator_capacitance_m3_pa": st.accumulator_rel
+        * nominal["accumulator_capacitance_m3_pa"],
         "load_orifice_area_m2": (st.load_area_rel_known if area_known else st.load_area_rel_unknown)
         * nominal["load_orifice_area_m2"],
     }
     if load == "ports":  # the circuit is not part of the ports test: these stay at the prior
         for name in ("check_a_leak_area_m2", "check_b_leak_area_m2", "p_a_bias_pa",
-                     "accumulator_precharge_pa", "load_orifice_area_m2"):  # fmt: skip
+                     "accumulator_capacitance_m3_pa", "load_orifice_area_m2"):  # fmt: skip
             s[name] = 0.0
     return np.array([float(s[n]) for n in hp.PARAMETER_NAMES])
 
@@ -640,7 +711,7 @@ def _node_capacitances(mvm: MeanValueModel, u: Array, theta: Array, p_pa: float)
 
     ke, _, _ = lw.effective_modulus(p_pa, float(theta[K.X_AIR - K.N_P]), k0t, c[K.K_KP],
                                     c[K.K_PATM])  # fmt: skip
-    ca, _, _ = lw.accumulator_capacitance(p_pa, float(x[K.P0_ACC]), c[K.K_ACCV0], c[K.K_ACCN])
+    ca = float(x[K.C_ACC]) * (c[K.K_ACCP] / p_pa) ** (1.0 + 1.0 / c[K.K_ACCN])
     return np.array([
         c[K.K_VLA] * (1 / ke + 1 / c[K.K_KW]) + c[K.K_VCHA] / ke,
         c[K.K_VLB] * (1 / ke + 1 / c[K.K_KW]) + c[K.K_VCHB] / ke,

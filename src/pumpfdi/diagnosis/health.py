@@ -16,6 +16,8 @@ parameter                          equivalent in the prototype
                                    (``003`` eq. 3) and land, weighted by the fraction of a
                                    revolution it is open to A (``port_drain_m3_s_pa("a")``)
 ``drain_b_conductance_m3_s_pa``    the same for port B
+``piston_couette_m3_rad``          Couette drag of the pistons, ``sum r h0 a (S_A - S_B) / 4``
+                                   (``003`` eq. 3 velocity term; ``mvm.piston_couette_m3_rad``)
 ``check_a_leak_area_m2``           closed-seat leak area of line A's re-feeding check valve
                                    (``physics.components.check_valve_area_m2``, opening 0)
 ``check_b_leak_area_m2``           the same for line B
@@ -27,7 +29,9 @@ parameter                          equivalent in the prototype
                                    torque ``D |p_A - p_B|``
 ``p_a_bias_pa``                    offset of the port A pressure sensor (0 when healthy; the
                                    offset of a ``pressure_sensor_bias`` fault)
-``accumulator_precharge_pa``       gas pre-charge pressure of the charge accumulator
+``accumulator_capacitance_m3_pa``  gas capacitance ``dV/dp`` of the charge accumulator at the
+                                   charge pressure (``physics.components``; falls with the
+                                   pre-charge)
 ``load_orifice_area_m2``           (nuisance) area of the test load orifice
 ================================== ============================================================
 
@@ -56,10 +60,10 @@ import numpy as np
 import numpy.typing as npt
 
 from pumpfdi.diagnosis import _mvm_laws as lw
-from pumpfdi.diagnosis.mvm import DP_SMOOTHING_PA, fluid_of
+from pumpfdi.diagnosis.mvm import DP_SMOOTHING_PA, fluid_of, piston_couette_m3_rad
 from pumpfdi.params import ParameterSet
 from pumpfdi.physics.bearings import bearing_friction_torque_n_m
-from pumpfdi.physics.components import check_valve_area_m2
+from pumpfdi.physics.components import accumulator_capacitance_m3_pa, check_valve_area_m2
 from pumpfdi.physics.fluid import effective_bulk_modulus_pa, walther_kinematic_viscosity_m2_s
 from pumpfdi.physics.gaps import (
     annular_gap_friction_force_n,
@@ -115,6 +119,10 @@ PARAMETERS: Final[tuple[HealthParameter, ...]] = (
         "leakage port B -> case",
     ),
     HealthParameter(
+        "piston_couette_m3_rad", "m3/rad", "health",
+        "Couette drag of the pistons in their bores per unit speed (grows with the clearance)",
+    ),
+    HealthParameter(
         "check_a_leak_area_m2", "m2", "health",
         "closed-seat leak area of the re-feeding check valve of line A",
     ),
@@ -136,7 +144,8 @@ PARAMETERS: Final[tuple[HealthParameter, ...]] = (
     ),
     HealthParameter("p_a_bias_pa", "Pa", "health", "offset of the port A pressure sensor"),
     HealthParameter(
-        "accumulator_precharge_pa", "Pa", "health", "gas pre-charge of the charge accumulator"
+        "accumulator_capacitance_m3_pa", "m3/Pa", "health",
+        "gas capacitance dV/dp of the charge accumulator at the charge pressure (pre-charge)",
     ),
     HealthParameter(
         "load_orifice_area_m2", "m2", "nuisance", "area of the test load orifice A -> B"
@@ -493,6 +502,7 @@ def equivalent_health(
         "cross_port_conductance_m3_s_pa": lc.port_port_land_m3_s_pa,
         "drain_a_conductance_m3_s_pa": lc.port_drain_m3_s_pa("a"),
         "drain_b_conductance_m3_s_pa": lc.port_drain_m3_s_pa("b"),
+        "piston_couette_m3_rad": piston_couette_m3_rad(pump, options),
         # closed valve: opening 0 -> area = leak area (physics.components)
         "check_a_leak_area_m2": float(
             check_valve_area_m2(0.0, cir.check_area_m2, common if leak_a is None else leak_a)
@@ -504,7 +514,15 @@ def equivalent_health(
         "viscous_friction_n_m_s_rad": c_v,
         "coulomb_friction_coefficient": c_f,
         "p_a_bias_pa": sensor_bias_pa(faults),
-        "accumulator_precharge_pa": float(cir.accumulator_precharge_pa),
+        "accumulator_capacitance_m3_pa": float(
+            accumulator_capacitance_m3_pa(
+                conditions.charge_pa,
+                cir.accumulator_precharge_pa,
+                cir.accumulator_volume_m3,
+                cir.polytropic_index,
+                0.02 * cir.accumulator_precharge_pa,
+            )
+        ),
         "load_orifice_area_m2": float(load_orifice_area_m2),
         "bulk_modulus_eff_pa": bulk_modulus_eff_pa(
             pump, air, conditions.charge_pa, conditions.temp_k, options

@@ -266,8 +266,157 @@ def fluid_of(pump: ParameterSet, options: ModelOptions | None = None) -> Fluid:
     )
 
 
+@dataclass(frozen=True)
+class ChamberCalibration:
+    """Hydraulic torque of the pump from the piston-level chamber model.
+
+    :func:`_mvm_kernel.chamber_revolution` solves one chamber between ports held at constant
+    pressures (the prototype's ``ports`` test: the same kernels and chamber law, ``000``
+    eq. 3, with the chamber's nominal leakage) for one periodic revolution. Its mean pressure
+    torque, less the displacement torque ``D_t (p_A - p_B)``, is the hydraulic loss: throttling
+    in the kidney slots (the ``rho w^2`` term of McCandlish & Dorey 1984,
+    doi:10.1243/PIME_PROC_1984_198_070_02) and the compression and expansion at the slot
+    ends, which grows with the pressure rise and depends on the direction of rotation because
+    the relief grooves sit at one end of each slot. It is tabulated on a grid of speeds
+    (``0, 1/4, ..., 5/4`` of ``speed_rad_s``) and pressure rises (``0`` and ``dp_pa``) in both
+    directions.
+
+    Attributes
+    ----------
+    torque_n_m : ndarray
+        ``(2, 6, 2)``: direction (forward ``w > 0``, reverse), speed node, pressure node;
+        magnitude of the hydraulic torque (its sign is the speed's). [N m]
+    speed_rad_s, dp_pa, temp_k, charge_pa : float
+        Map speed, map pressure rise, temperature and charge (suction and case) pressure.
+        [rad/s], [Pa], [K], [Pa]
+    """
+
+    torque_n_m: Array
+    speed_rad_s: float
+    dp_pa: float
+    temp_k: float
+    charge_pa: float
+
+
+def chamber_calibration(
+    pump: ParameterSet,
+    *,
+    speed_rad_s: float,
+    dp_pa: float,
+    temp_k: float,
+    charge_pa: float,
+    options: ModelOptions | None = None,
+    steps: int = 1200,
+) -> ChamberCalibration:
+    """Hydraulic torque map of the pump from the chamber model.
+
+    Parameters
+    ----------
+    pump : ParameterSet
+        Nominal parameter set.
+    speed_rad_s : float
+        Map speed (its magnitude; both directions are solved). [rad/s]
+    dp_pa : float
+        Map pressure rise of the delivering port over the charge pressure. [Pa]
+    temp_k : float
+        Fluid temperature. [K]
+    charge_pa : float
+        Pressure of the suction port and the case. [Pa]
+    options : ModelOptions or None
+        Prototype modelling choices.
+    steps : int
+        Backward-Euler steps per revolution of the chamber model (two revolutions each; 1200
+        gives the mean torque within 1e-4 N m of 3600 steps and three revolutions, measured).
+        [-]
+
+    Returns
+    -------
+    ChamberCalibration
+        The map.
+
+    Examples
+    --------
+    >>> from pumpfdi.params import load_pump
+    >>> cal = chamber_calibration(load_pump("eha-mbd7"), speed_rad_s=418.9, dp_pa=98.5e5,
+    ...                           temp_k=313.15, charge_pa=50e5)
+    >>> # prototype, ports load, 4000 rpm, 98.5 bar: 0.0195 (forward), 0.0118 N m (reverse)
+    >>> [round(float(t), 4) for t in cal.torque_n_m[:, 4, 1]]
+    [0.0196, 0.012]
+    """
+    # the map is smooth in its reference point: round it so repeated runs at about the same
+    # conditions (a fleet's pre-flight checks) share one computation
+    key = (
+        pump.params_hash,
+        round(max(abs(float(speed_rad_s)), 10.0), 0),
+        round(max(abs(float(dp_pa)), 1e6), -4),
+        round(float(temp_k), 1),
+        round(float(charge_pa), -4),
+        options or ModelOptions(),
+        int(steps),
+    )
+    hit = _CALIBRATIONS.get(key)
+    if hit is None:
+        hit = _chamber_calibration(pump, *key[1:])
+        if len(_CALIBRATIONS) >= 64:
+            _CALIBRATIONS.pop(next(iter(_CALIBRATIONS)))
+        _CALIBRATIONS[key] = hit
+    return hit
+
+
+_CALIBRATIONS: dict[tuple[object, ...], ChamberCalibration] = {}
+
+
+def _chamber_calibration(
+    pump: ParameterSet,
+    w: float,
+    dp: float,
+    temp_k: float,
+    charge_pa: float,
+    opt: ModelOptions,
+    steps: int,
+) -> ChamberCalibration:
+    g = pump.geometry
+    fl = fluid_of(pump, opt)
+    rho = float(fl.density_kg_m3(temp_k))
+    k0t = float(fl.liquid_modulus_pa(temp_k))
+    lc = leakage_conductances(pump, temp_k, w, options=opt, angle_points=720)
+    g_leak = float(np.mean(np.add(lc.piston_gap_m3_s_pa, lc.chamber_land_m3_s_pa)))
+    geo = np.array(
+        [
+            g.piston_area_m2, g.stroke_amplitude_m, g.dead_volume_m3, g.slot_a_start_rad,
+            g.slot_a_end_rad, g.slot_b_start_rad, g.slot_b_end_rad, g.port_width_rad,
+            g.slot_full_area_m2, g.groove_angle_rad, g.groove_area_m2,
+            opt.discharge_coefficient, opt.orifice_laminar_dp_pa, g_leak,
+            fl.bulk_modulus_slope, fl.p_atm_pa,
+        ],
+        dtype=np.float64,
+    )  # fmt: skip
+    n = g.n_pistons
+    x0 = float(pump.fluid.air_fraction)
+    sg = slot_geometry(pump)
+    dt = n * g.piston_area_m2 * g.stroke_amplitude_m * (sg.sin_a - sg.sin_b) / (4.0 * math.pi)
+    table = np.zeros((2, K.TM_SPEEDS, 2))
+    for i_dir, sgn in enumerate((1.0, -1.0)):
+        for j in range(1, K.TM_SPEEDS):
+            om = sgn * w * j / 4.0
+            for k, rise in enumerate((0.0, dp)):
+                pa, pb = (charge_pa + rise, charge_pa) if sgn > 0 else (charge_pa, charge_pa + rise)
+                *_, tq = K.chamber_revolution(geo, om, pa, pb, charge_pa, rho, k0t, x0, steps, 2)
+                table[i_dir, j, k] = sgn * (n * tq - dt * (pa - pb))
+    return ChamberCalibration(
+        torque_n_m=_readonly(table),
+        speed_rad_s=w,
+        dp_pa=dp,
+        temp_k=float(temp_k),
+        charge_pa=float(charge_pa),
+    )
+
+
 def model_constants(
-    pump: ParameterSet, load: str = "orifice", options: ModelOptions | None = None
+    pump: ParameterSet,
+    load: str,
+    calibration: ChamberCalibration,
+    options: ModelOptions | None = None,
 ) -> Array:
     """The known design of pump and circuit as the MVM's constant vector.
 
@@ -277,6 +426,8 @@ def model_constants(
         The pump's nominal parameter set (what the diagnosing side knows of its design).
     load : {"orifice", "ports"}
         Load of the run.
+    calibration : ChamberCalibration
+        Hydraulic torque map (:func:`chamber_calibration`).
     options : ModelOptions or None
         Prototype modelling choices (wall compliance, discharge coefficient, ...).
 
@@ -284,15 +435,6 @@ def model_constants(
     -------
     ndarray
         Constants in the order of ``_mvm_kernel.CONSTANT_NAMES``. [SI]
-
-    Notes
-    -----
-    The hydrodynamic torque coefficient is the slot-throttling loss of the flow through the
-    fully open kidney slots, ``Delta p = rho/2 (q / (C_d A))^2`` per chamber with the piston
-    flow ``q = S a w sin(phi)``, summed over the chambers:
-    ``k_h = n (S a)^3 / (4 pi C_d^2 A^2) int |sin phi|^3 dphi`` (the open arcs; the partly
-    open slot ends, where the chamber's compressibility and not the orifice sets the pressure,
-    are left out, so it is a lower bound).
     """
     if load not in LOADS:
         raise ConfigError(f"load: the mean-value model represents {', '.join(LOADS)}, not {load!r}")
@@ -304,10 +446,7 @@ def model_constants(
     sg = slot_geometry(pump)
     sa = g.piston_area_m2 * g.stroke_amplitude_m
     n = g.n_pistons
-    k_cou = float(np.sum(g.piston_radius_m * np.asarray(arr.clearance_m))) * g.stroke_amplitude_m
-    k_cou *= 0.25 * (sg.sin_a - sg.sin_b)
     cd = opt.discharge_coefficient
-    k_h = n * sa**3 / (4.0 * math.pi * cd * cd * g.slot_full_area_m2**2) * sg.open_sin3
     values = {
         "displacement_m3_rad": g.displacement_m3_rad,
         "n_pistons": float(n),
@@ -315,11 +454,14 @@ def model_constants(
         "line_b_volume_m3": cir.line_b_volume_m3,
         "chamber_a_volume_m3": sg.chamber_a_m3,
         "chamber_b_volume_m3": sg.chamber_b_m3,
-        "odc_volume_m3": sg.odc_m3,
-        "idc_volume_m3": sg.idc_m3,
+        # forward: A gets chambers at the outer dead centre, B at the inner; reverse swaps
+        "compression_a_fwd_m3": sg.odc_m3,
+        "compression_b_fwd_m3": sg.idc_m3,
+        "compression_a_rev_m3": sg.idc_m3,
+        "compression_b_rev_m3": sg.odc_m3,
         "case_volume_m3": cir.case_volume_m3,
         "case_acc_conductance_m3_s_pa": cir.case_accumulator_conductance_m3_s_pa,
-        "acc_gas_volume_m3": cir.accumulator_volume_m3,
+        "acc_ref_pressure_pa": calibration.charge_pa,
         "acc_polytropic_index": cir.polytropic_index,
         "acc_port_volume_m3": opt.accumulator_port_volume_m3,
         "cv_crack_dp_pa": cir.check_cracking_dp_pa,
@@ -333,13 +475,18 @@ def model_constants(
         "wall_bulk_modulus_pa": opt.wall_bulk_modulus_pa,
         "bulk_modulus_slope": _p(prm, "bulk_modulus_slope"),
         "air_ref_pressure_pa": _p(prm, "air_ref_pressure_pa"),
-        "couette_m3_rad": k_cou,
         "torque_displacement_m3_rad": n * sa * (sg.sin_a - sg.sin_b) / (4.0 * math.pi),
-        "hydrodynamic_m5": k_h,
         "speed_smoothing_rad_s": opt.speed_smoothing_rad_s,
         "dp_smoothing_pa": DP_SMOOTHING_PA,
         "load_code": float(K.LOAD_PORTS if load == "ports" else K.LOAD_ORIFICE),
+        "torque_map_speed_rad_s": calibration.speed_rad_s,
+        "torque_map_dp_pa": calibration.dp_pa,
     }
+    tm = np.asarray(calibration.torque_n_m)
+    for i, d in enumerate(("fwd", "rev")):
+        for j in range(K.TM_SPEEDS):
+            for k in range(2):
+                values[f"torque_map_{d}_{j}_{k}_n_m"] = float(tm[i, j, k])
     c = np.array([float(values[name]) for name in K.CONSTANT_NAMES], dtype=np.float64)
     if not np.all(np.isfinite(c)):
         bad = [k for k, v in zip(K.CONSTANT_NAMES, c, strict=True) if not math.isfinite(v)]
@@ -372,6 +519,8 @@ class MeanValueModel:
         Speeds of the tabulated drain-conductance speed factors. [rad/s]
     drain_factor_a, drain_factor_b : ndarray
         Nominal ``G(w) / G(w_ref)`` of the drain paths of port A / B on the grid. [-]
+    calibration : ChamberCalibration
+        The chamber-model hydraulic torque map.
     """
 
     load: str
@@ -382,6 +531,7 @@ class MeanValueModel:
     speed_grid_rad_s: Array
     drain_factor_a: Array
     drain_factor_b: Array
+    calibration: ChamberCalibration
     _frozen: npt.NDArray[np.bool_] = field(repr=False, default_factory=lambda: np.zeros(4, bool))
 
     @classmethod
@@ -392,6 +542,8 @@ class MeanValueModel:
         load: str = "orifice",
         reference_temp_k: float,
         reference_speed_rad_s: float,
+        reference_dp_pa: float = 100e5,
+        charge_pa: float | None = None,
         options: ModelOptions | None = None,
         max_speed_rad_s: float | None = None,
     ) -> MeanValueModel:
@@ -407,6 +559,10 @@ class MeanValueModel:
             Reference temperature of the health parameters. [K]
         reference_speed_rad_s : float
             Reference speed of the drain conductances. [rad/s]
+        reference_dp_pa : float
+            Port pressure difference of the chamber-model calibration. [Pa]
+        charge_pa : float or None
+            Charge pressure of the calibration (default the pump's). [Pa]
         options : ModelOptions or None
             Prototype modelling choices.
         max_speed_rad_s : float or None
@@ -417,7 +573,15 @@ class MeanValueModel:
         MeanValueModel
             The model.
         """
-        c = model_constants(pump, load, options)
+        cal = chamber_calibration(
+            pump,
+            speed_rad_s=reference_speed_rad_s,
+            dp_pa=reference_dp_pa,
+            temp_k=reference_temp_k,
+            charge_pa=pump.circuit.charge_pressure_pa if charge_pa is None else charge_pa,
+            options=options,
+        )
+        c = model_constants(pump, load, cal, options)
         top = max_speed_rad_s or pump.shaft.max_speed_rad_s
         top = max(float(top), abs(reference_speed_rad_s), 1.0)
         grid = np.linspace(0.0, top * 1.05, 8)
@@ -444,6 +608,7 @@ class MeanValueModel:
             speed_grid_rad_s=_readonly(grid),
             drain_factor_a=_readonly(fa),
             drain_factor_b=_readonly(fb),
+            calibration=cal,
             _frozen=frozen,
         )
 
@@ -621,3 +786,39 @@ def _readonly(a: Array) -> Array:
     b = np.array(a, dtype=np.float64, copy=True)
     b.setflags(write=False)
     return b
+
+
+def piston_couette_m3_rad(pump: ParameterSet, options: ModelOptions | None = None) -> float:
+    """Revolution-mean Couette drag of the pistons per unit speed (case -> A, B -> case).
+
+    Parameters
+    ----------
+    pump : ParameterSet
+        Parameter set (its per-piston clearances).
+    options : ModelOptions or None
+        Prototype modelling choices.
+
+    Returns
+    -------
+    float
+        ``sum_i r h0_i a (S_A - S_B) / 4``. [m3/rad]
+
+    Notes
+    -----
+    The velocity term ``pi r h0 v`` of ``003`` eq. 3 (first row), with the piston velocity
+    ``a w sin(phi)``, averaged over the angles a chamber is open to A (``S_A = int sin``) and
+    to B: it carries fluid from the case into the delivering chambers and from the sucking
+    chambers into the case, so it raises both port flows by the same amount and leaves the
+    drain flow unchanged. It grows with the clearance (piston wear), not with the plate film.
+
+    Examples
+    --------
+    >>> from pumpfdi.params import load_pump
+    >>> f"{piston_couette_m3_rad(load_pump('eha-mbd7')):.3e}"
+    '1.473e-09'
+    """
+    arr = build_arrays(pump, options)
+    sg = slot_geometry(pump)
+    g = pump.geometry
+    total = float(np.sum(g.piston_radius_m * np.asarray(arr.clearance_m)))
+    return total * g.stroke_amplitude_m * 0.25 * (sg.sin_a - sg.sin_b)

@@ -92,6 +92,7 @@ def measurement_windows(
     n_pistons: int,
     max_window_s: float,
     gap_factor: float = 3.0,
+    pitches: int = 1,
 ) -> Windows:
     """Cut a Run into pitch-synchronous windows and average each channel over them.
 
@@ -107,6 +108,9 @@ def measurement_windows(
         Longest window (low speed, standstill). [s]
     gap_factor : float
         A time step longer than this many median steps is a gap: windows end before it. [-]
+    pitches : int
+        Piston pitches per window (``n_pistons``: one revolution, which also removes the
+        shaft-order-1 ripple of a single worn piston). [-]
 
     Returns
     -------
@@ -126,7 +130,7 @@ def measurement_windows(
     t = run.time_s
     k = t.size
     travel = shaft_travel_rad(run)
-    pitch = 2.0 * math.pi / max(int(n_pistons), 1)
+    pitch = 2.0 * math.pi / max(int(n_pistons), 1) * max(int(pitches), 1)
     dt = np.diff(t)
     med = float(np.median(dt)) if dt.size else math.inf
     starts = [0]

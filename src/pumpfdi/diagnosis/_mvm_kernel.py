@@ -137,6 +137,9 @@ MEASUREMENTS: Final[tuple[str, ...]] = (
     "torque_shaft_nm",
 )
 NZ: Final = len(MEASUREMENTS)
+#: Newton step at which the backward-Euler iteration stops: 10 Pa, 1/60 of the 610 Pa
+#: resolution of a 16-bit 400 bar pressure sensor (analysis.sensors). [Pa]
+NEWTON_TOL_PA: Final = 10.0
 #: Rows of the work array of :func:`evaluate`.
 N_WORK: Final = 9
 M_QA: Final = 4
@@ -561,6 +564,7 @@ def propagate(
     b = np.empty((N_P, NX))
     xk = x.copy()
     y = x.copy()
+    y0 = np.empty(N_P)
     for i in range(NX):
         for j in range(NX):
             phi[i, j] = 1.0 if i == j else 0.0
@@ -569,13 +573,18 @@ def propagate(
         s = (k + 1.0) / nsub
         for j in range(NU):
             u[j] = u0[j] + s * (u1[j] - u0[j])
-        # Newton on y - xk - h f(y) = 0 from y = xk (the first iteration is the linearly
-        # implicit Euler step)
+        # Newton on r(y) = y - xk - h f(y) = 0 from y = xk (the first iteration is the
+        # linearly implicit Euler step), with backtracking on |r| (a check valve at its
+        # cracking corner otherwise makes the iteration cycle between open and shut)
         for i in range(N_P):
             y[i] = xk[i]
+        evaluate(y, u, c, f, jac, hh, hj, False, wk)
+        res = 0.0
+        for i in range(N_P):
+            if not frozen[i]:
+                res += (y[i] - xk[i] - hstep * f[i]) ** 2
         converged = False
-        for _ in range(8):
-            evaluate(y, u, c, f, jac, hh, hj, False, wk)
+        for _ in range(12):
             for i in range(N_P):
                 for j in range(N_P):
                     m[i, j] = (1.0 if i == j else 0.0) - hstep * jac[i, j]
@@ -588,14 +597,28 @@ def propagate(
                 return -1
             big = 0.0
             for i in range(N_P):
-                y[i] += rhs[i, 0]
                 big = max(big, abs(rhs[i, 0]))
-            if big < 1e-2:  # Pa: far below any sensor resolution
+                y0[i] = y[i]
+            lam = 1.0
+            for _ls in range(6):
+                for i in range(N_P):
+                    y[i] = y0[i] + lam * rhs[i, 0]
+                evaluate(y, u, c, f, jac, hh, hj, False, wk)
+                res_new = 0.0
+                for i in range(N_P):
+                    if not frozen[i]:
+                        res_new += (y[i] - xk[i] - hstep * f[i]) ** 2
+                if res_new < res or lam * big < NEWTON_TOL_PA:
+                    break
+                lam *= 0.5
+            res = res_new
+            if lam * big < NEWTON_TOL_PA:
                 converged = True
                 break
         if not converged:
             fails += 1
-        # sensitivities with the last Newton matrix: (I - h J_pp) dy = dxk + h J_p,par dpar
+        # sensitivities at the last iterate (J evaluated there): (I - h J_pp) dy = dxk +
+        # h J_p,par dpar
         for i in range(N_P):
             for j in range(N_P):
                 m[i, j] = (1.0 if i == j else 0.0) - hstep * jac[i, j]

@@ -152,11 +152,22 @@ class EkfSettings:
     nis_alpha: float = 0.01
     nis_window: int = 25
     divergence_factor: float = 10.0
+    model_form_rel: tuple[tuple[str, float], ...] = (
+        ("drain_a_conductance_m3_s_pa", 0.02),
+        ("drain_b_conductance_m3_s_pa", 0.02),
+    )
 
     def __post_init__(self) -> None:
+        from pumpfdi.diagnosis.health import PARAMETER_NAMES
+
+        bad = [n for n, _ in self.model_form_rel if n not in PARAMETER_NAMES]
+        if bad:
+            raise ConfigError(f"EkfSettings.model_form_rel: unknown parameter {bad[0]!r}")
         if len(self.model_error) != K.NZ:
             raise ConfigError(f"EkfSettings.model_error: needs {K.NZ} values")
         for name, value in asdict(self).items():
+            if name == "model_form_rel":
+                value = tuple(v for _, v in value)
             vals = value if isinstance(value, tuple) else (value,)
             if any(not math.isfinite(float(v)) or float(v) < 0 for v in vals):
                 raise ConfigError(f"EkfSettings.{name}: must be finite and >= 0, got {value!r}")
@@ -206,7 +217,8 @@ class HealthEstimate:
     estimates : dict
         Final estimate of every parameter and ``bulk_modulus_eff_pa``. [SI]
     sigmas : dict
-        Their standard deviations. [SI]
+        Their standard deviations: the filter's posterior, with the systematic uncertainty of
+        ``EkfSettings.model_form_rel`` added in quadrature. [SI]
     nominal : dict
         Equivalents of the healthy pump at the run's conditions (the prior means). [SI]
     scales : dict
@@ -229,6 +241,8 @@ class HealthEstimate:
         Estimates over time.
     provenance : dict
         What made it: versions, pump, run, settings, timing.
+    sigmas_filter : dict
+        The filter's posterior standard deviations alone. [SI]
     points : OperatingPoints or None
         The run's window-mean operating points, over which the friction equivalents are
         projected (pass them to :func:`pumpfdi.diagnosis.health.equivalent_health` to compute
@@ -248,6 +262,7 @@ class HealthEstimate:
     samples_skipped: dict[str, int]
     trajectory: Trajectory = field(repr=False)
     provenance: dict[str, Any] = field(repr=False)
+    sigmas_filter: dict[str, float] = field(default_factory=dict, repr=False)
     points: hp.OperatingPoints | None = field(default=None, repr=False)
 
     def to_dict(self, trajectory: bool = True) -> dict[str, Any]:
@@ -268,6 +283,7 @@ class HealthEstimate:
         out: dict[str, Any] = {
             "estimates": dict(self.estimates),
             "sigmas": dict(self.sigmas),
+            "sigmas_filter": dict(self.sigmas_filter),
             "nominal": dict(self.nominal),
             "scales": dict(self.scales),
             "conditions": asdict(self.conditions),
@@ -398,6 +414,8 @@ def estimate_health(
     st = settings or EkfSettings()
     wall0 = time.perf_counter()
     meta = run.meta
+    if run.time_s.size < 2:
+        raise ConfigError("estimate_health: the run has fewer than two samples")
     missing = [c for c in REQUIRED_INPUTS if c not in run.channels]
     if missing:
         raise ConfigError(f"estimate_health: the run has no {', '.join(missing)} (an input)")
@@ -561,7 +579,9 @@ def estimate_health(
     final_s = sig[last] if last >= 0 else np.full(K.NX, np.nan)
     names = hp.PARAMETER_NAMES
     estimates = {n: float(final_x[K.N_P + i]) for i, n in enumerate(names)}
-    sigmas = {n: float(final_s[K.N_P + i]) for i, n in enumerate(names)}
+    sigmas_filter = {n: float(final_s[K.N_P + i]) for i, n in enumerate(names)}
+    form = dict(st.model_form_rel)
+    sigmas = {n: math.hypot(sigmas_filter[n], form.get(n, 0.0) * abs(estimates[n])) for n in names}
     # derived: effective bulk modulus at the charge pressure (delta method)
     air_i = K.N_P + names.index("air_fraction")
     estimates["bulk_modulus_eff_pa"] = hp.bulk_modulus_eff_pa(
@@ -569,6 +589,7 @@ def estimate_health(
     )
     grad = hp.bulk_modulus_gradient(pump, estimates["air_fraction"], cond, options)
     sigmas["bulk_modulus_eff_pa"] = abs(grad) * float(final_s[air_i])
+    sigmas_filter["bulk_modulus_eff_pa"] = sigmas["bulk_modulus_eff_pa"]
     for c, j in zip(K.MEASUREMENTS, range(K.NZ), strict=True):
         if c in present and not used[j] and c not in skipped:
             skipped[c] = "no finite sample"
@@ -600,7 +621,7 @@ def estimate_health(
             c: float(np.sqrt(np.mean(v))) for c, v in zip(K.MEASUREMENTS, scatter.T, strict=True)
         },
         "sample_rate_hz": run.sample_rate_hz,
-        "settings": {k: (list(v) if isinstance(v, tuple) else v) for k, v in asdict(st).items()},
+        "settings": {k: _jsonable(v) for k, v in asdict(st).items()},
         "citations": list(CITATIONS),
         "wall_s": time.perf_counter() - wall0,
     }
@@ -618,6 +639,7 @@ def estimate_health(
         samples_skipped=samples_skipped,
         trajectory=traj,
         provenance=prov,
+        sigmas_filter=sigmas_filter,
         points=pts,
     )
 
@@ -664,6 +686,12 @@ def _window_scatter(
                 med = np.nanmedian(win, axis=1)
         out[:, j] = np.where(np.isfinite(med), np.maximum(med / 0.455, 0.0), 0.0)
     return out
+
+
+def _jsonable(v: Any) -> Any:
+    if isinstance(v, tuple):
+        return [_jsonable(x) for x in v]
+    return v
 
 
 def _fill(a: Array, default: float = math.nan) -> Array:

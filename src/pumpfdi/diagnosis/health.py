@@ -60,7 +60,7 @@ import numpy as np
 import numpy.typing as npt
 
 from pumpfdi.diagnosis import _mvm_laws as lw
-from pumpfdi.diagnosis.mvm import DP_SMOOTHING_PA, fluid_of, piston_couette_m3_rad
+from pumpfdi.diagnosis.mvm import DP_SMOOTHING_PA, fluid_of, model_arrays, piston_couette_m3_rad
 from pumpfdi.params import ParameterSet
 from pumpfdi.physics.bearings import bearing_friction_torque_n_m
 from pumpfdi.physics.components import accumulator_capacitance_m3_pa, check_valve_area_m2
@@ -73,7 +73,7 @@ from pumpfdi.physics.gaps import (
 from pumpfdi.physics.orifices import kidney_slot_area_m2
 from pumpfdi.prototype import leakage_conductances
 from pumpfdi.prototype.layout import pidx
-from pumpfdi.prototype.model import ModelOptions, build_arrays
+from pumpfdi.prototype.model import ModelOptions
 
 if TYPE_CHECKING:
     from pumpfdi.faults import FaultInstance
@@ -248,7 +248,7 @@ def mechanical_loss_torque_n_m(
     and radial loads of the piston forces. Each chamber's pressure is its port's while its
     kidney slot is open (area-weighted when both, the mean in a dead zone).
     """
-    arr = build_arrays(pump, options)
+    arr = model_arrays(pump, options)
     prm = arr.prm
     n = arr.n_pistons
     w = np.asarray(points.speed_rad_s, dtype=float)[:, None]

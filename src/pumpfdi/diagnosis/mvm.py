@@ -56,7 +56,7 @@ from pumpfdi.physics.kinematics import chamber_volume_m3
 from pumpfdi.physics.orifices import kidney_slot_area_m2
 from pumpfdi.prototype import leakage_conductances
 from pumpfdi.prototype.layout import pidx
-from pumpfdi.prototype.model import ModelOptions, build_arrays
+from pumpfdi.prototype.model import ModelArrays, ModelOptions, build_arrays
 
 Array = npt.NDArray[np.float64]
 
@@ -74,6 +74,22 @@ _ANGLE_POINTS: Final = 7200
 
 def _p(prm: Array, name: str) -> float:
     return float(prm[pidx(name)])
+
+
+_ARRAYS: dict[tuple[str, ModelOptions], ModelArrays] = {}
+
+
+def model_arrays(pump: ParameterSet, options: ModelOptions | None = None) -> ModelArrays:
+    """The prototype's parameter arrays of ``pump`` (``build_arrays``), cached by the
+    parameter-set hash (an estimate asks for them many times)."""
+    key = (pump.params_hash, options or ModelOptions())
+    hit = _ARRAYS.get(key)
+    if hit is None:
+        hit = build_arrays(pump, options)
+        if len(_ARRAYS) >= 32:
+            _ARRAYS.pop(next(iter(_ARRAYS)))
+        _ARRAYS[key] = hit
+    return hit
 
 
 @dataclass(frozen=True)
@@ -252,7 +268,7 @@ def fluid_of(pump: ParameterSet, options: ModelOptions | None = None) -> Fluid:
     Fluid
         Fluid constants.
     """
-    prm = build_arrays(pump, options).prm
+    prm = model_arrays(pump, options).prm
     return Fluid(
         walther_a=_p(prm, "walther_a"),
         walther_b=_p(prm, "walther_b"),
@@ -439,7 +455,7 @@ def model_constants(
     if load not in LOADS:
         raise ConfigError(f"load: the mean-value model represents {', '.join(LOADS)}, not {load!r}")
     opt = options or ModelOptions()
-    arr = build_arrays(pump, opt)
+    arr = model_arrays(pump, opt)
     prm = arr.prm
     g = pump.geometry
     cir = pump.circuit
@@ -817,7 +833,7 @@ def piston_couette_m3_rad(pump: ParameterSet, options: ModelOptions | None = Non
     >>> f"{piston_couette_m3_rad(load_pump('eha-mbd7')):.3e}"
     '1.473e-09'
     """
-    arr = build_arrays(pump, options)
+    arr = model_arrays(pump, options)
     sg = slot_geometry(pump)
     g = pump.geometry
     total = float(np.sum(g.piston_radius_m * np.asarray(arr.clearance_m)))

@@ -18,6 +18,7 @@ from dataclasses import dataclass
 
 import numpy as np
 import numpy.typing as npt
+from numba import njit
 
 from pumpfdi.run import Run
 
@@ -133,15 +134,7 @@ def measurement_windows(
     pitch = 2.0 * math.pi / max(int(n_pistons), 1) * max(int(pitches), 1)
     dt = np.diff(t)
     med = float(np.median(dt)) if dt.size else math.inf
-    starts = [0]
-    i0 = 0
-    base = travel[0] if k else 0.0
-    for i in range(1, k):
-        gap = t[i] - t[i - 1] > gap_factor * med
-        if gap or travel[i] - base >= pitch or t[i] - t[i0] >= max_window_s:
-            starts.append(i)
-            i0 = i
-            base = travel[i]
+    starts = _window_starts(t, travel, pitch, float(max_window_s), gap_factor * med)
     bounds = np.append(starts, k)
     labels = np.repeat(np.arange(len(starts)), np.diff(bounds))
     nw = len(starts)
@@ -167,3 +160,24 @@ def measurement_windows(
         start_s=t[bounds[:-1]],
         end_s=t[last],
     )
+
+
+@njit(cache=True)
+def _window_starts(
+    t: np.ndarray, travel: np.ndarray, pitch: float, max_s: float, gap_s: float
+) -> np.ndarray:
+    """First sample of each window: a window ends after ``pitch`` of travel, ``max_s`` of
+    time, or before a time step longer than ``gap_s``."""
+    k = t.size
+    out = np.empty(max(k, 1), dtype=np.int64)
+    out[0] = 0
+    m = 1
+    i0 = 0
+    base = travel[0] if k else 0.0
+    for i in range(1, k):
+        if t[i] - t[i - 1] > gap_s or travel[i] - base >= pitch or t[i] - t[i0] >= max_s:
+            out[m] = i
+            m += 1
+            i0 = i
+            base = travel[i]
+    return out[:m]

@@ -96,7 +96,11 @@ class EkfSettings:
         39 % off it). [-]
     load_area_rel_known : float
         Prior relative standard deviation of a load orifice area given by the run or the
-        caller. Assumed 1 %: a calibrated test orifice. [-]
+        caller. Assumed 0.25 %: the test restrictor of a pre-flight check is part of the test
+        set-up, flow-calibrated like its sensors. The leak of a re-feeding valve on the high
+        line and the load orifice carry the same flow from that line (the low line sits at the
+        charge pressure), so this prior sets how well a leak is told apart: at 1 % the leak
+        estimates came out 13-29 % low (shrunk into the load, docs/validation.md). [-]
     load_area_rel_unknown : float
         The same when the area had to be taken from the shipped pre-flight profile. [-]
     random_walk_rel : float
@@ -142,7 +146,7 @@ class EkfSettings:
     air_fraction_sigma: float = 0.01
     bias_sigma_pa: float = 5e5
     accumulator_rel: float = 0.25
-    load_area_rel_known: float = 0.01
+    load_area_rel_known: float = 0.0025
     load_area_rel_unknown: float = 0.3
     random_walk_rel: float = 0.01
     flow_noise_m3_s: float = 1e-6
@@ -155,18 +159,26 @@ class EkfSettings:
     model_form_rel: tuple[tuple[str, float], ...] = (
         ("drain_a_conductance_m3_s_pa", 0.02),
         ("drain_b_conductance_m3_s_pa", 0.02),
+        ("accumulator_capacitance_m3_pa", 0.10),
+    )
+    model_form_abs: tuple[tuple[str, float], ...] = (
+        ("piston_couette_m3_rad", 5e-10),
+        ("check_a_leak_area_m2", 2e-9),
+        ("check_b_leak_area_m2", 2e-9),
     )
 
     def __post_init__(self) -> None:
         from pumpfdi.diagnosis.health import PARAMETER_NAMES
 
-        bad = [n for n, _ in self.model_form_rel if n not in PARAMETER_NAMES]
+        bad = [
+            n for n, _ in (*self.model_form_rel, *self.model_form_abs) if n not in PARAMETER_NAMES
+        ]
         if bad:
             raise ConfigError(f"EkfSettings.model_form_rel: unknown parameter {bad[0]!r}")
         if len(self.model_error) != K.NZ:
             raise ConfigError(f"EkfSettings.model_error: needs {K.NZ} values")
         for name, value in asdict(self).items():
-            if name == "model_form_rel":
+            if name in ("model_form_rel", "model_form_abs"):
                 value = tuple(v for _, v in value)
             vals = value if isinstance(value, tuple) else (value,)
             if any(not math.isfinite(float(v)) or float(v) < 0 for v in vals):
@@ -217,8 +229,8 @@ class HealthEstimate:
     estimates : dict
         Final estimate of every parameter and ``bulk_modulus_eff_pa``. [SI]
     sigmas : dict
-        Their standard deviations: the filter's posterior, with the systematic uncertainty of
-        ``EkfSettings.model_form_rel`` added in quadrature. [SI]
+        Their standard deviations: the filter's posterior, with the systematic uncertainties
+        of ``EkfSettings.model_form_rel`` and ``model_form_abs`` added in quadrature. [SI]
     nominal : dict
         Equivalents of the healthy pump at the run's conditions (the prior means). [SI]
     scales : dict
@@ -581,7 +593,11 @@ def estimate_health(
     estimates = {n: float(final_x[K.N_P + i]) for i, n in enumerate(names)}
     sigmas_filter = {n: float(final_s[K.N_P + i]) for i, n in enumerate(names)}
     form = dict(st.model_form_rel)
-    sigmas = {n: math.hypot(sigmas_filter[n], form.get(n, 0.0) * abs(estimates[n])) for n in names}
+    form_abs = dict(st.model_form_abs)
+    sigmas = {
+        n: math.hypot(sigmas_filter[n], form.get(n, 0.0) * abs(estimates[n]), form_abs.get(n, 0.0))
+        for n in names
+    }
     # derived: effective bulk modulus at the charge pressure (delta method)
     air_i = K.N_P + names.index("air_fraction")
     estimates["bulk_modulus_eff_pa"] = hp.bulk_modulus_eff_pa(

@@ -7,8 +7,8 @@ parameters of :mod:`pumpfdi.diagnosis.health`, which the EKF carries as augmente
 states. Inputs: measured shaft speed and fluid temperature. Measurements: the four pressures,
 the pump port flows, the case drain flow and the shaft torque. The right-hand side, its exact
 Jacobian and the measurement model are compiled with numba
-(:mod:`pumpfdi.diagnosis._mvm_kernel`); one 0.5 s pre-flight run at the 20 kHz log rate is
-integrated in a few tens of milliseconds (``benchmarks/bench_ekf.py``).
+(:mod:`pumpfdi.diagnosis._mvm_kernel`); at the 20 kHz log rate it runs about 9x faster than
+real time and 200x faster than the same code in plain Python (``benchmarks/bench_ekf.py``).
 
 Equations (booked as mass over the reference density, with the mean density ratio ``r`` of the
 two nodes of each path, exactly as the prototype books its flows so that both conserve mass
@@ -28,15 +28,16 @@ the same way):
   relief valves (``physics.components`` opening laws, orifice law ``002`` eq. 17), the load
   orifice A -> B; with the ``ports`` load the lines are ideal sources (random walks that follow
   their sensors) and the case drains to a reservoir at the charge pressure;
-* torque: ``D_t (p_A - p_B)`` plus the hydrodynamic loss ``k_h rho w |w|`` of the flow through
-  the kidney slots, plus Wilson's viscous and Coulomb friction
+* torque: ``D_t (p_A - p_B)`` plus the hydraulic loss of the kidney slots (a map from the
+  piston-level chamber model, :func:`chamber_calibration`), plus Wilson's viscous and Coulomb
+  friction
   ``c_v w + C_f D |p_A - p_B| sgn(w)`` (W. E. Wilson, *Positive-displacement pumps and fluid
   motors*, 1950; N. D. Manring, *Fluid Power Pumps and Motors*, McGraw-Hill 2013, ch. 3;
   McCandlish & Dorey, Proc. IMechE 198B, 1984, doi:10.1243/PIME_PROC_1984_198_070_02).
 
-Discretisation: backward Euler with Newton iterations at the log sample interval (the case and
-an open check valve are stiff, time constants of 10-30 us), so the discrete transition and its
-Jacobian ``d x_{k+1} / d x_k = (I - h J)^-1`` are exact for the discrete map.
+Discretisation: backward Euler with (backtracking) Newton iterations at the log sample interval
+(the case and an open check valve are stiff, time constants of 10-30 us), so the discrete
+transition and its Jacobian ``d x_{k+1} / d x_k = (I - h J)^-1`` are exact for the discrete map.
 """
 
 from __future__ import annotations

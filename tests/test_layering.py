@@ -13,7 +13,7 @@ import pytest
 
 SRC = Path(__file__).resolve().parents[1] / "src" / "pumpfdi"
 
-BASE = {"errors", "units", "_version", "resources", "atomic", "parallel"}
+BASE = {"errors", "units", "_version", "resources", "atomic", "parallel", "tomlio"}
 _LOW = BASE | {"physics", "run", "analysis"}  # the Run and signal analysis: every layer above
 ALLOWED: dict[str, set[str]] = {
     "errors": set(),
@@ -22,6 +22,7 @@ ALLOWED: dict[str, set[str]] = {
     "resources": {"errors"},
     "atomic": {"errors"},
     "parallel": {"errors"},
+    "tomlio": {"errors"},
     "physics": BASE,
     "run": BASE,
     "analysis": BASE | {"run"},

@@ -7,7 +7,9 @@ the writer finished without error. A failure - a full disk, an exception in the 
 Ctrl-C - removes the temporary file and leaves the previous target untouched, so a reader
 never sees a truncated file and a good old result is never lost to a failed new one.
 Operating-system failures become one :class:`~pumpfdi.errors.OutputError` line naming the
-file and the reason (``No space left on device``).
+file and the reason (``No space left on device``); a writer's own one-line
+:class:`~pumpfdi.errors.PumpfdiError` that names the temporary file is re-raised naming the
+target, so the user reads the name they gave.
 """
 
 from __future__ import annotations
@@ -20,12 +22,13 @@ from collections.abc import Iterator
 from os import PathLike
 from pathlib import Path
 
-from pumpfdi.errors import OutputError
+from pumpfdi.errors import OutputError, PumpfdiError
 
 #: errno values that mean "this output cannot be written here" (reported in one line).
 _OUTPUT_ERRNOS = frozenset(
     {errno.ENOSPC, errno.EDQUOT, errno.EROFS, errno.EACCES, errno.EPERM, errno.EFBIG,
-     errno.ENOENT, errno.ENOTDIR, errno.EISDIR, errno.ENAMETOOLONG}
+     errno.ENOENT, errno.ENOTDIR, errno.EISDIR, errno.ENAMETOOLONG, errno.EIO, errno.EBUSY,
+     errno.ETXTBSY}
 )  # fmt: skip
 
 
@@ -92,6 +95,13 @@ def atomic_output(path: str | PathLike[str], *, suffix: str | None = None) -> It
         tmp.unlink(missing_ok=True)
         if exc.errno in _OUTPUT_ERRNOS or isinstance(exc, PermissionError):
             raise output_error(target, exc) from exc
+        raise
+    except PumpfdiError as exc:
+        tmp.unlink(missing_ok=True)
+        text = str(exc)
+        if str(tmp) in text or tmp.name in text:
+            renamed = text.replace(str(tmp), str(target)).replace(tmp.name, target.name)
+            raise type(exc)(renamed) from exc
         raise
     except BaseException:
         tmp.unlink(missing_ok=True)

@@ -16,15 +16,32 @@ one-line reason instead of stopping the others.
 
 Both paths keep a bounded number of tasks in flight (a window), so neither the pool queue nor
 the Dask scheduler is flooded, and memory stays bounded for long task lists.
+
+Local workers never outlive the process that started them, however it ends:
+
+* each worker asks the kernel for ``SIGKILL`` when its parent dies (Linux
+  ``prctl(PR_SET_PDEATHSIG)``; the parent is the thread that iterates :func:`run_tasks`), and
+  a watchdog thread in each worker exits when the worker is re-parented (other POSIX systems,
+  or a parent that died before the worker armed its signal);
+* when the iteration stops early - an exception, Ctrl-C, ``SIGTERM`` turned into
+  :class:`Terminated` by :func:`interrupt_on_signals`, or a consumer that stops iterating - the
+  workers are killed at once instead of finishing their tasks;
+* workers ignore ``SIGINT`` (Ctrl-C reaches the whole process group: the parent handles it) and
+  have stdin and stdout on ``/dev/null``, so a program reading the caller's stdout sees its end
+  when the caller ends (stderr is kept for warnings).
 """
 
 from __future__ import annotations
 
 import concurrent.futures as cf
+import contextlib
+import ctypes
 import multiprocessing as mp
 import os
+import signal
 import sys
 import threading
+import time
 from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass
 from typing import Any
@@ -54,6 +71,129 @@ def default_workers() -> int:
         return max(1, os.cpu_count() or 1)
 
 
+class Terminated(KeyboardInterrupt):
+    """``SIGTERM`` or ``SIGHUP`` received: stop like Ctrl-C (see :func:`interrupt_on_signals`).
+
+    Attributes
+    ----------
+    signum : int
+        The signal number (``128 + signum`` is the conventional exit status). [-]
+    """
+
+    def __init__(self, signum: int) -> None:
+        super().__init__(signal.Signals(signum).name)
+        self.signum = signum
+
+
+#: Signals that stop a command the way Ctrl-C does (a service manager's stop, a closed terminal).
+STOP_SIGNALS: tuple[signal.Signals, ...] = (signal.SIGTERM, signal.SIGHUP)
+
+
+@contextlib.contextmanager
+def interrupt_on_signals(signals: Sequence[signal.Signals] = STOP_SIGNALS) -> Iterator[None]:
+    """Raise :class:`Terminated` in the main thread on ``SIGTERM``/``SIGHUP`` inside the block.
+
+    Code that already cleans up on Ctrl-C (``finally`` blocks, :func:`run_tasks` killing its
+    workers, a build writing its manifest as "interrupted") then does the same when a service
+    manager or ``kill`` stops the process. A signal that is ignored on entry (``nohup`` ignores
+    ``SIGHUP``) stays ignored; outside the main thread this does nothing. The previous handlers
+    are restored on exit.
+
+    Examples
+    --------
+    >>> import os, signal
+    >>> try:
+    ...     with interrupt_on_signals():
+    ...         os.kill(os.getpid(), signal.SIGTERM)
+    ...         time.sleep(5)
+    ... except Terminated as stop:
+    ...     print(stop.signum == signal.SIGTERM)
+    True
+    """
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+
+    def handler(signum: int, frame: Any) -> None:
+        raise Terminated(signum)
+
+    previous: dict[signal.Signals, Any] = {}
+    try:
+        for sig in signals:
+            if signal.getsignal(sig) is not signal.SIG_IGN:
+                previous[sig] = signal.signal(sig, handler)
+        yield
+    finally:
+        for sig, old in previous.items():
+            signal.signal(sig, old)
+
+
+def _parent_death_signal(sig: int) -> bool:
+    """Ask the kernel to send ``sig`` to this process when its parent dies (Linux only)."""
+    if not sys.platform.startswith("linux"):
+        return False
+    try:
+        libc = ctypes.CDLL(None, use_errno=True)
+        return int(libc.prctl(1, sig, 0, 0, 0)) == 0  # 1 = PR_SET_PDEATHSIG (linux/prctl.h)
+    except (OSError, AttributeError):  # pragma: no cover - no prctl in this libc
+        return False
+
+
+def _watch_parent(ppid: int, period_s: float) -> None:
+    """Exit this worker as soon as it is re-parented (its parent died)."""
+    while True:
+        time.sleep(period_s)
+        if os.getppid() != ppid:
+            os._exit(1)
+
+
+def _worker_init(
+    owner: int, forked: bool, warm: Callable[..., None] | None, warm_args: tuple[Any, ...]
+) -> None:
+    """Initializer of every local worker: die with the parent, quiet stdio, then ``warm``.
+
+    ``owner`` is the pid of the process that runs :func:`run_tasks`; a forked worker's parent
+    is that process, a forkserver worker's parent is the fork server (which exits when the owner
+    does).
+    """
+    signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C is the parent's to handle
+    for sig in STOP_SIGNALS:
+        signal.signal(sig, signal.SIG_DFL)  # not the parent's Terminated handler
+    _parent_death_signal(signal.SIGKILL)
+    ppid = os.getppid()
+    if (forked and ppid != owner) or not _alive(owner):
+        os._exit(1)  # the owner died before the death signal was armed
+    threading.Thread(target=_watch_parent, args=(ppid, 1.0), daemon=True).start()
+    devnull = os.open(os.devnull, os.O_RDWR)
+    for fd in (0, 1):  # a reader of the caller's stdout must see EOF when the caller ends
+        os.dup2(devnull, fd)
+    os.close(devnull)
+    if warm is not None:
+        warm(*warm_args)
+
+
+def _alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:  # pragma: no cover - exists, another user's
+        return True
+    return True
+
+
+def _kill_workers(pool: cf.ProcessPoolExecutor) -> None:
+    """Kill a pool's worker processes now (their tasks are abandoned)."""
+    kill = getattr(pool, "kill_workers", None)  # Python >= 3.14
+    if kill is not None:  # pragma: no cover - newer Python
+        kill()
+        return
+    procs = getattr(pool, "_processes", None) or {}  # private before 3.14
+    for proc in list(procs.values()):
+        with contextlib.suppress(OSError, ValueError):  # already gone
+            proc.kill()
+
+
 def _guarded(fn: Callable[[Any], Any], item: Any) -> Any:
     """Run one task in a worker; an exception becomes a TaskFailure (picklable, one line)."""
     try:
@@ -65,11 +205,11 @@ def _guarded(fn: Callable[[Any], Any], item: Any) -> Any:
 def pool_context(
     warm: Callable[..., None] | None, warm_args: tuple[Any, ...] = ()
 ) -> tuple[Any, Callable[..., None] | None]:
-    """Start method of the local pool and the worker initializer it needs.
+    """Start method of the local pool and the ``warm`` its workers still have to run.
 
     ``fork`` after running ``warm`` in this process where it is available and safe (Python <
     3.12, or no other thread running: 3.12 deprecates forking a multi-threaded process);
-    otherwise ``forkserver`` (or the platform default) with ``warm`` as initializer.
+    otherwise ``forkserver`` (or the platform default) with ``warm`` run in each worker.
     """
     methods = mp.get_all_start_methods()
     if "fork" in methods and (sys.version_info < (3, 12) or threading.active_count() == 1):
@@ -162,10 +302,13 @@ def run_tasks(
             yield i, _guarded(fn, item)
         return
     ctx, init = pool_context(warm, warm_args)
-    initargs = warm_args if init is not None else ()
+    forked = ctx.get_start_method() == "fork"
+    initargs = (os.getpid(), forked, init, warm_args if init is not None else ())
 
     def make() -> cf.ProcessPoolExecutor:
-        return cf.ProcessPoolExecutor(n, mp_context=ctx, initializer=init, initargs=initargs)
+        return cf.ProcessPoolExecutor(
+            n, mp_context=ctx, initializer=_worker_init, initargs=initargs
+        )
 
     pools = [make()]
 
@@ -181,10 +324,14 @@ def run_tasks(
         done, _ = cf.wait(fs, return_when=cf.FIRST_COMPLETED)
         return set(done)
 
+    finished = False
     try:
         yield from _windowed(submit, wait_first, len(items), 2 * n)
+        finished = True
     finally:
         for pool in pools:
+            if not finished:  # interrupted, failed or abandoned: do not wait for the tasks
+                _kill_workers(pool)
             pool.shutdown(wait=True, cancel_futures=True)
 
 

@@ -23,6 +23,7 @@ import numpy as np
 import pandas as pd
 
 from pumpfdi._version import __version__
+from pumpfdi.atomic import atomic_output
 from pumpfdi.errors import InputError, PumpfdiError, where
 
 #: Canonical channel -> (SI unit, meaning). DESIGN.md is the nomenclature.
@@ -198,7 +199,9 @@ class Run:
     def to_parquet(self, path: str | PathLike[str]) -> Path:
         """Write the run (table, truth and metadata) to one Parquet file.
 
-        Truth columns are stored with the prefix ``truth:``.
+        Truth columns are stored with the prefix ``truth:``. The file is written atomically
+        (:func:`pumpfdi.atomic.atomic_output`): a failure, e.g. a full disk
+        (:class:`~pumpfdi.errors.OutputError`), keeps the previous file.
         """
         import pyarrow as pa
         import pyarrow.parquet as pq
@@ -211,10 +214,8 @@ class Run:
         arrow = pa.Table.from_pandas(table, preserve_index=False)
         schema_meta = dict(arrow.schema.metadata or {})
         schema_meta[_META_KEY] = json.dumps(self.meta, sort_keys=True).encode()
-        try:
-            pq.write_table(arrow.replace_schema_metadata(schema_meta), path)
-        except OSError as exc:
-            raise PumpfdiError(f"{where(path)}: cannot write ({exc.strerror or exc})") from exc
+        with atomic_output(path) as tmp:  # a failed write keeps the previous file
+            pq.write_table(arrow.replace_schema_metadata(schema_meta), tmp)
         return path
 
     @classmethod
@@ -244,14 +245,14 @@ class Run:
             raise InputError(f"{where(path)}: {exc}") from exc
 
     def to_csv(self, path: str | PathLike[str]) -> Path:
-        """Write the measured table as CSV (SI units; metadata as ``# key: value`` header)."""
+        """Write the measured table as CSV (SI units; metadata as ``# key: value`` header).
+
+        Written atomically, as :meth:`to_parquet`.
+        """
         path = Path(path)
-        try:
-            with path.open("w", encoding="utf-8", newline="") as fh:
-                fh.write(f"# pumpfdi: {json.dumps(self.meta, sort_keys=True)}\n")
-                self.data.to_csv(fh, index=False, float_format="%.10g")
-        except OSError as exc:
-            raise PumpfdiError(f"{where(path)}: cannot write ({exc.strerror or exc})") from exc
+        with atomic_output(path) as tmp, tmp.open("w", encoding="utf-8", newline="") as fh:
+            fh.write(f"# pumpfdi: {json.dumps(self.meta, sort_keys=True)}\n")
+            self.data.to_csv(fh, index=False, float_format="%.10g")
         return path
 
     def save(self, path: str | PathLike[str]) -> Path:

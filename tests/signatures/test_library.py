@@ -106,9 +106,11 @@ def test_dask_local_cluster_equals_the_local_pool(
     with distributed.LocalCluster(
         n_workers=1, processes=False, threads_per_worker=1, dashboard_address=None
     ) as cluster:
-        # the address as a user gives it: $DASK_SCHEDULER_ADDRESS (or --scheduler)
-        monkeypatch.setenv("DASK_SCHEDULER_ADDRESS", cluster.scheduler_address)
-        report = build_library(design, tmp_path / "lib", progress=False)
+        # the address as a user names it (--scheduler); the variable alone is not used
+        monkeypatch.setenv("DASK_SCHEDULER_ADDRESS", "tcp://192.0.2.1:8786")  # TEST-NET-1
+        report = build_library(
+            design, tmp_path / "lib", scheduler=cluster.scheduler_address, progress=False
+        )
     assert report.complete and report.ran == 21
     assert (
         open_library(tmp_path / "lib").manifest["stats"]["scheduler"] == cluster.scheduler_address

@@ -2,8 +2,9 @@
 
 ``build`` runs a sweep (fault modes x severities x operating conditions x noise seeds under a
 test profile; a ``--design`` TOML and/or options) into a library folder, on a local process
-pool or a Dask cluster (``--scheduler`` or ``$DASK_SCHEDULER_ADDRESS``), and resumes an
-interrupted build. ``show`` says what a library holds; ``rank`` prints the fault-to-indicator
+pool or the Dask cluster named by ``--scheduler`` (it says which before it starts), and resumes
+an interrupted build (Ctrl-C or ``SIGTERM``: exit 130/143, run the same command again).
+``show`` says what a library holds; ``rank`` prints the fault-to-indicator
 sensitivity, the isolability matrix and the rankings of indicators and sensor subsets, and
 writes a heat map with ``--png``. Options take edge units (degC, mm2, bar) converted here.
 """
@@ -15,7 +16,7 @@ import sys
 from pathlib import Path
 from typing import Any
 
-from pumpfdi.errors import ConfigError
+from pumpfdi.errors import ConfigError, PumpfdiError
 
 
 def _floats(text: str) -> list[float]:
@@ -69,7 +70,11 @@ def add_parser(sub: Any) -> None:
     b.add_argument("--profile", help="profile id or .toml file (default preflight)")
     b.add_argument("--out", type=Path, required=True, help="library folder")
     b.add_argument("--workers", type=_int, help="local worker processes (default: all cores)")
-    b.add_argument("--scheduler", help="Dask scheduler address (default $DASK_SCHEDULER_ADDRESS)")
+    b.add_argument(
+        "--scheduler",
+        help="Dask scheduler address, e.g. tcp://host:8786 (default: the local pool; "
+        '$DASK_SCHEDULER_ADDRESS is used only when named: --scheduler "$DASK_SCHEDULER_ADDRESS")',
+    )
     b.add_argument("--severities", type=_floats, help="e.g. 0,0.5,1 (0 = nominal case)")
     b.add_argument("--seeds", type=_int, help="number of noise seeds (0..N-1)")
     b.add_argument("--pairs", action="store_true", default=None, help="also every fault pair")
@@ -157,23 +162,45 @@ def run_build(args: argparse.Namespace) -> int:
     from pumpfdi.signatures.build import build_library
 
     design = _design(args)
-    report = build_library(
-        design,
-        args.out,
-        workers=args.workers,
-        scheduler=args.scheduler,
-        batch_size=args.batch_size,
-        keep_runs=args.keep_runs,
-        max_cases=args.max_cases,
-        progress=not args.quiet,
-    )
+
+    def announce(line: str) -> None:
+        print(f"pumpfdi signatures build: {line}", file=sys.stderr)
+
+    try:
+        report = build_library(
+            design,
+            args.out,
+            workers=args.workers,
+            scheduler=args.scheduler or None,
+            batch_size=args.batch_size,
+            keep_runs=args.keep_runs,
+            max_cases=args.max_cases,
+            progress=not args.quiet,
+            on_start=None if args.quiet else announce,
+        )
+    except KeyboardInterrupt:  # Ctrl-C or SIGTERM: finished cases are kept
+        print(
+            f"pumpfdi signatures build: {args.out}: stopped; the finished cases are kept, run "
+            "the same command again to resume",
+            file=sys.stderr,
+        )
+        raise
     if not args.quiet:
         state = "complete" if report.complete else "incomplete (run again to resume)"
         print(
             f"{report.path}: {report.n_cases} cases, {report.skipped} already done, "
             f"{report.ran} run ({report.failed} failed) in {report.wall_s:.1f} s; {state}"
         )
+    if report.failed:  # recorded, not silent: an unattended caller sees it in the exit status
+        raise BuildFailures(
+            f"{report.path}: {report.failed} case(s) failed (pumpfdi signatures show "
+            f"{report.path} lists them; run the build again to retry them)"
+        )
     return 0
+
+
+class BuildFailures(PumpfdiError):
+    """Some cases of a build failed (they are recorded in the library; exit status 1)."""
 
 
 def run_show(args: argparse.Namespace) -> int:

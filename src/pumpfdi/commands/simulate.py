@@ -106,6 +106,29 @@ def _si(value: float | None, unit: str) -> float | None:
     return None if value is None else float(to_si(value, unit))
 
 
+def _overlap(a: str, b: str) -> bool:
+    """Two drift targets touch the same value (``x[*]`` covers every ``x[i]``)."""
+    base_a, _, idx_a = a.partition("[")
+    base_b, _, idx_b = b.partition("[")
+    return base_a == base_b and (idx_a == idx_b or "*" in (idx_a[:1], idx_b[:1]))
+
+
+def _no_repeated_fault(texts: list[str], faults: list[Any]) -> None:
+    """Refuse one fault mode given twice for the same targets (it would be last-wins)."""
+    for j, later in enumerate(faults):
+        for i in range(j):
+            first = faults[i]
+            same = first.spec.id == later.spec.id
+            if same and any(
+                _overlap(a, b) for a in first.spec.targets() for b in later.spec.targets()
+            ):
+                raise ConfigError(
+                    f"--fault {texts[j]}: {later.spec.id} is already given (--fault {texts[i]}) "
+                    "for the same parameters; give each fault once (a different scope, e.g. "
+                    "[piston=N], is a separate fault)"
+                )
+
+
 def run(args: argparse.Namespace) -> int:
     """Execute ``pumpfdi simulate``."""
     from pumpfdi.params import load_file, load_pump, parse_assignment
@@ -129,6 +152,7 @@ def run(args: argparse.Namespace) -> int:
         from pumpfdi.faults.apply import apply_faults, fault_records, parse_fault_args
 
         faults = parse_fault_args(args.faults)
+        _no_repeated_fault(args.faults, faults)
         pump = apply_faults(pump, faults)
         records = fault_records(faults)
     result = simulate(
@@ -158,11 +182,13 @@ def run(args: argparse.Namespace) -> int:
 
         result = apply_sensor_faults(result, faults)
     if args.out is not None:
-        result.save(args.out)
+        result.save(args.out)  # atomic: a failed write keeps the previous file
     if args.plot is not None:
+        from pumpfdi.atomic import atomic_output
         from pumpfdi.prototype.plots import plot_run
 
-        plot_run(result, args.plot)
+        with atomic_output(args.plot) as tmp:
+            plot_run(result, tmp)
     if not args.quiet:
         st = result.meta["solver_stats"]
         d = result.truth if result.truth is not None else result.data

@@ -2,7 +2,8 @@
 
 Built-in sets are package data (``pumpfdi/params/data/*.toml``) found through
 :func:`builtin_sets` with :mod:`importlib.resources`, never through the working directory.
-Files are read with :mod:`tomllib`; edge-unit keys are converted to SI
+Files are read with :func:`pumpfdi.tomlio.read_toml` (tomllib, guarded against hostile
+nesting and size); edge-unit keys are converted to SI
 (:mod:`pumpfdi.params.keys`); the result is validated by
 :class:`~pumpfdi.params.schema.ParameterSet` and any pydantic ``ValidationError`` becomes one
 :class:`~pumpfdi.errors.ConfigError` line ``file: key: rule broken``.
@@ -24,6 +25,7 @@ from pydantic import BaseModel, ValidationError
 from pumpfdi.errors import ConfigError, where
 from pumpfdi.params.keys import split_edge, to_si_table
 from pumpfdi.params.schema import GROUPS, Interval, ParameterSet
+from pumpfdi.tomlio import loads_toml, read_toml
 
 _TOP: tuple[str, ...] = ("meta", *GROUPS, "provenance")
 
@@ -51,7 +53,7 @@ def builtin_sets() -> dict[str, str]:
     for entry in builtin_dir().iterdir():
         if not entry.name.endswith(".toml"):
             continue
-        data = tomllib.loads(entry.read_text(encoding="utf-8"))
+        data = loads_toml(entry.read_text(encoding="utf-8"), entry.name)
         found[str(data["meta"]["id"])] = entry.name
     return dict(sorted(found.items()))
 
@@ -220,6 +222,22 @@ def validate(data: dict[str, Any], source: str, origin: dict[str, str]) -> Param
         raise validation_error(exc, source, origin) from None
 
 
+def _read(path: str | PathLike[str] | Traversable, name: str) -> dict[str, Any]:
+    """The parsed TOML of a parameter file (a path, or package data), one-line errors."""
+    try:
+        if isinstance(path, Traversable) and not isinstance(path, Path):
+            try:
+                text = path.read_text(encoding="utf-8")
+            except FileNotFoundError:
+                raise ConfigError(f"{name}: file not found") from None
+            except (OSError, UnicodeDecodeError) as exc:
+                raise ConfigError(f"{name}: cannot read: {exc}") from None
+            return loads_toml(text, name)
+        return read_toml(Path(fspath(path)), name)
+    except tomllib.TOMLDecodeError as exc:
+        raise ConfigError(f"{name}: TOML syntax: {exc}") from None
+
+
 def load_file(path: str | PathLike[str] | Traversable, source: str | None = None) -> ParameterSet:
     """Load and validate one parameter file.
 
@@ -236,17 +254,7 @@ def load_file(path: str | PathLike[str] | Traversable, source: str | None = None
         The validated set.
     """
     name = source if source is not None else str(path)
-    file: Traversable = path if isinstance(path, Traversable) else Path(fspath(path))
-    try:
-        text = file.read_text(encoding="utf-8")
-    except FileNotFoundError:
-        raise ConfigError(f"{name}: file not found") from None
-    except (OSError, UnicodeDecodeError) as exc:
-        raise ConfigError(f"{name}: cannot read: {exc}") from None
-    try:
-        raw = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as exc:
-        raise ConfigError(f"{name}: TOML syntax: {exc}") from None
+    raw = _read(path, name)
     origin: dict[str, str] = {}
     pset = validate(normalise(raw, name, origin), name, origin)
     pset._source = name

@@ -27,6 +27,7 @@ from typing import Any, Final
 from pumpfdi.errors import ConfigError, where
 from pumpfdi.params.keys import renamed_error, split_edge
 from pumpfdi.params.schema import GROUPS, ParameterSet
+from pumpfdi.tomlio import loads_toml
 from pumpfdi.units import to_si
 
 _PATH: Final = re.compile(r"^(?P<group>[a-z_]+)\.(?P<key>[a-z0-9_]+)(?:\[(?P<index>-?\d+)\])?$")
@@ -51,7 +52,7 @@ def parse_assignment(text: str) -> tuple[str, Any]:
         raise ConfigError(f"{_SOURCE}: {text!r}: expected dotted.parameter.path=VALUE")
     value = value.strip()
     try:
-        parsed: Any = tomllib.loads(f"v = {value}")["v"]
+        parsed: Any = loads_toml(f"v = {value}", f"{_SOURCE}: {path.strip()}")["v"]
     except tomllib.TOMLDecodeError:
         parsed = value
     return path.strip(), parsed

@@ -44,6 +44,7 @@ import numpy as np
 from pumpfdi.errors import ConfigError, where
 from pumpfdi.params.keys import split_edge
 from pumpfdi.prototype import layout as L
+from pumpfdi.tomlio import loads_toml
 from pumpfdi.units import to_si
 
 LOADS: Final = ("ports", "orifice", "actuator")
@@ -187,7 +188,7 @@ def builtin_profiles() -> dict[str, str]:
     out = {}
     for entry in _profile_dir().iterdir():
         if entry.name.endswith(".toml"):
-            data = tomllib.loads(entry.read_text(encoding="utf-8"))
+            data = loads_toml(entry.read_text(encoding="utf-8"), entry.name)
             out[str(data.get("profile", {}).get("id", entry.name))] = entry.name
     return dict(sorted(out.items()))
 
@@ -251,7 +252,7 @@ def parse_profile(text: str, source: str) -> Profile:
         Validated profile.
     """
     try:
-        data = tomllib.loads(text)
+        data = loads_toml(text, where(source))
     except tomllib.TOMLDecodeError as exc:
         raise ConfigError(f"{where(source)}: not valid TOML ({exc})") from exc
     unknown = set(data) - {"profile", "operating_point", "knots"}

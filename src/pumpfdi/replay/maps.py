@@ -50,6 +50,7 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_valida
 
 from pumpfdi.errors import ConfigError, PumpfdiError, where
 from pumpfdi.run import channel_unit, is_channel
+from pumpfdi.tomlio import loads_toml
 from pumpfdi.units import UNITS, canonical_unit
 
 Source = Literal["can", "mcap", "table", "mdf"]
@@ -271,8 +272,8 @@ def shipped_maps() -> dict[str, Path]:
     folder = data_path("")
     for p in sorted(folder.glob("*.toml")):
         try:
-            meta = tomllib.loads(p.read_text(encoding="utf-8")).get("meta", {})
-        except (OSError, tomllib.TOMLDecodeError):
+            meta = loads_toml(p.read_text(encoding="utf-8"), str(p)).get("meta", {})
+        except (OSError, tomllib.TOMLDecodeError, ConfigError):
             continue
         out[str(meta.get("id", p.stem))] = p
     return out
@@ -351,7 +352,7 @@ def parse_map(text: str, path: str | PathLike[str] = "<map>") -> ChannelMap:
     """
     p = Path(path)
     try:
-        raw = tomllib.loads(text)
+        raw = loads_toml(text, where(p))
     except tomllib.TOMLDecodeError as exc:
         raise ConfigError(f"{where(p)}: not valid TOML ({exc})") from exc
     try:

@@ -6,6 +6,15 @@ through :func:`.execute.execute` (local pool or Dask) with a tqdm progress bar a
 every finished batch at once (so an interrupted build resumes where it stopped), records failed
 cases with their error line, and when nothing is left to run compacts the dataset and writes
 the manifest (``003_d91e7a90c08e2f43.txt`` 1.2: the offline library of fault signatures).
+
+For unattended use (docs/reliability.md): one build at a time holds a folder
+(:func:`.library.build_lock`; a second one stops at once naming the holder); however a build
+ends its manifest says so - "complete", "complete with failures", "incomplete" (``max_cases``),
+"interrupted" (Ctrl-C, ``SIGTERM``) or "failed" (with the error line) - and only a build
+killed outright (``kill -9``) leaves "running", which ``signatures show`` reports as
+interrupted because no build holds the lock. A Dask scheduler is used only when one is named
+(``scheduler=``, ``--scheduler``): ``$DASK_SCHEDULER_ADDRESS`` alone is not a request to send
+work to, and unpickle results from, whatever it points at.
 """
 
 from __future__ import annotations
@@ -14,7 +23,7 @@ import logging
 import math
 import os
 import time
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from dataclasses import asdict, dataclass
 from datetime import UTC, datetime
 from pathlib import Path
@@ -23,7 +32,8 @@ from typing import Any, Final
 from tqdm import tqdm
 
 from pumpfdi._version import __version__
-from pumpfdi.errors import ConfigError
+from pumpfdi.atomic import output_error
+from pumpfdi.errors import ConfigError, InputError, one_line
 from pumpfdi.signatures import library as lib_io
 from pumpfdi.signatures.execute import Batch, CaseResult, execute, load_inputs
 from pumpfdi.signatures.sweep import (
@@ -205,6 +215,7 @@ def build_library(
     keep_runs: bool = False,
     max_cases: int | None = None,
     progress: bool = True,
+    on_start: Callable[[str], None] | None = None,
 ) -> BuildReport:
     """Run a sweep into a library folder, skipping cases already there.
 
@@ -217,8 +228,8 @@ def build_library(
     workers : int or None
         Local worker processes (default all cores). [-]
     scheduler : str, distributed.Client or None
-        Dask scheduler address or Client; default ``$DASK_SCHEDULER_ADDRESS`` when set,
-        otherwise the local pool.
+        Dask scheduler address or Client; ``None`` runs the local pool (also when
+        ``$DASK_SCHEDULER_ADDRESS`` is set: a warning says it is not used).
     batch_size : int or None
         Cases per task (default 1 locally, 4 on Dask). [-]
     keep_runs : bool
@@ -227,6 +238,9 @@ def build_library(
         Run at most this many of the pending cases (then stop, resumable). [-]
     progress : bool
         Show a tqdm progress bar with ETA.
+    on_start : callable or None
+        Called once the inputs are valid and the folder is locked, with one line saying what
+        runs where (cases to run, the local pool or the Dask scheduler).
 
     Returns
     -------
@@ -236,14 +250,21 @@ def build_library(
     Raises
     ------
     ConfigError
-        Bad design, unknown fault, bad option.
+        Bad design, unknown fault, bad option, or another build is running into ``out``.
+    OutputError
+        The folder or a file in it cannot be written (the manifest says "failed" if it can
+        still be written).
     """
     t0 = time.perf_counter()
     path = Path(out)
     if path.exists() and not path.is_dir():
         raise ConfigError(f"--out {path}: exists and is not a folder")
-    if scheduler is None:
-        scheduler = os.environ.get("DASK_SCHEDULER_ADDRESS") or None
+    if scheduler is None and os.environ.get("DASK_SCHEDULER_ADDRESS"):
+        log.warning(
+            "$DASK_SCHEDULER_ADDRESS is set (%s) but not used: this build runs on the local "
+            "pool; name the scheduler (--scheduler ADDRESS) to run on it",
+            os.environ["DASK_SCHEDULER_ADDRESS"],
+        )
     size = batch_size if batch_size is not None else (1 if scheduler is None else 4)
     if size < 1:
         raise ConfigError(f"--batch-size: must be >= 1, got {size}")
@@ -252,13 +273,37 @@ def build_library(
     if max_cases is not None and max_cases < 0:
         raise ConfigError(f"--max-cases: must be >= 0, got {max_cases}")
     keyed = keyed_cases(design)
-    path.mkdir(parents=True, exist_ok=True)
+    try:
+        path.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise output_error(path, exc) from exc
+    with lib_io.build_lock(path):
+        return _build_locked(
+            design, path, keyed, t0, workers, scheduler, size, keep_runs, max_cases, progress,
+            on_start,
+        )  # fmt: skip
+
+
+def _build_locked(
+    design: SweepDesign,
+    path: Path,
+    keyed: list[tuple[str, Case, str]],
+    t0: float,
+    workers: int | None,
+    scheduler: str | Any | None,
+    size: int,
+    keep_runs: bool,
+    max_cases: int | None,
+    progress: bool,
+    on_start: Callable[[str], None] | None,
+) -> BuildReport:
+    """The build proper, with the folder's lock held."""
     done = lib_io.done_keys(path)
     pending = [kc for kc in keyed if kc[0] not in done]
     skipped = len(keyed) - len(pending)
     if max_cases is not None:
         pending = pending[:max_cases]
-    old = lib_io.read_manifest(path) if (path / lib_io.MANIFEST).is_file() else {}
+    old = _old_manifest(path)
     manifest = _manifest(design, len(keyed), str(old.get("created_utc", _now())))
     if done and old.get("sources_sha256") not in (None, manifest["sources_sha256"]):
         log.warning(
@@ -269,8 +314,13 @@ def build_library(
             manifest["sources_sha256"],
         )
     lib_io.write_json(path / lib_io.MANIFEST, {**manifest, "status": "running"})
+    if on_start is not None:
+        on_start(
+            f"{path}: {len(keyed)} cases, {skipped} already done, {len(pending)} to run on "
+            f"{_where(scheduler, workers)}"
+        )
     ran = failed = 0
-    status = "interrupted"
+    status, error = "interrupted", None
     bar = _Bar(total=len(pending), desc="signatures", unit="case", disable=not progress)
     try:
         for results in execute(
@@ -292,37 +342,90 @@ def build_library(
             failed += len(bad)
             bar.update(len(results))
         status = "done"
+    except KeyboardInterrupt:  # Ctrl-C, or SIGTERM/SIGHUP through interrupt_on_signals
+        raise
+    except BaseException as exc:
+        status, error = "failed", one_line(exc)
+        raise
     finally:
         bar.close()
+        wall = time.perf_counter() - t0
+        stats = {
+            "wall_s": wall,
+            "cases_run": ran,
+            "cases_per_min": 60.0 * ran / wall if wall > 0 else math.nan,
+            "workers": workers,
+            "scheduler": None if scheduler is None else str(scheduler),
+            "batch_size": size,
+        }
+        missing = _close(path, keyed, manifest, status, error, stats)
+    return BuildReport(path, len(keyed), skipped, ran, failed, not missing, wall)
+
+
+def _where(scheduler: str | Any | None, workers: int | None) -> str:
+    """Where the cases run, for the operator (the scheduler is named by the caller)."""
+    if scheduler is not None:
+        return f"the Dask scheduler {scheduler}"
+    from pumpfdi.parallel import default_workers
+
+    n = default_workers() if workers is None else workers
+    return f"a local pool of {n} worker process{'es' if n > 1 else ''}"
+
+
+def _old_manifest(path: Path) -> dict[str, Any]:
+    """The previous manifest of a folder, or ``{}`` (absent, or unreadable: rewritten)."""
+    if not (path / lib_io.MANIFEST).is_file():
+        return {}
+    try:
+        return lib_io.read_manifest(path)
+    except InputError as exc:
+        log.warning("%s; it is rewritten", exc)
+        return {}
+
+
+def _close(
+    path: Path,
+    keyed: list[tuple[str, Case, str]],
+    manifest: dict[str, Any],
+    status: str,
+    error: str | None,
+    stats: dict[str, Any],
+) -> list[str]:
+    """Account for every case, compact a finished library and write the final manifest.
+
+    Returns the keys of the design with no row. If the accounting itself fails (e.g. a
+    damaged part file), the manifest is still written with the status and the error, and the
+    accounting error is raised unless another error is already on its way.
+    """
+    try:
         done = lib_io.done_keys(path)
         failures = lib_io.read_failures(path)
         missing = [k for k, _, _ in keyed if k not in done]
         open_failures = [failures[k] for k in missing if k in failures]
-        accounted = len(missing) == len(open_failures)
-        if status == "done" and accounted:
+        stale = 0
+        if status == "done" and len(missing) == len(open_failures):
             stale = lib_io.compact(path, [k for k, _, _ in keyed])
             status = "complete" if not missing else "complete with failures"
-        else:
-            stale = 0
-            status = "incomplete" if status == "done" else status
-        wall = time.perf_counter() - t0
+        elif status == "done":
+            status = "incomplete"
         manifest.update(
             status=status,
             n_done=len(keyed) - len(missing),
             failures=open_failures,
             stale_rows_dropped=stale,
-            updated_utc=_now(),
-            stats={
-                "wall_s": wall,
-                "cases_run": ran,
-                "cases_per_min": 60.0 * ran / wall if wall > 0 else math.nan,
-                "workers": workers,
-                "scheduler": None if scheduler is None else str(scheduler),
-                "batch_size": size,
-            },
         )
+    except Exception as exc:
+        final = status if status in ("interrupted", "failed") else "failed"
+        manifest.update(status=final, error=error or one_line(exc), updated_utc=_now(), stats=stats)
         lib_io.write_json(path / lib_io.MANIFEST, manifest)
-    return BuildReport(path, len(keyed), skipped, ran, failed, not missing, wall)
+        if status == "done":  # no other error on its way: this one is the build's
+            raise
+        return [k for k, _, _ in keyed]
+    if error is not None:
+        manifest["error"] = error
+    manifest.update(updated_utc=_now(), stats=stats)
+    lib_io.write_json(path / lib_io.MANIFEST, manifest)
+    return missing
 
 
 def _manifest(design: SweepDesign, n_cases: int, created: str) -> dict[str, Any]:

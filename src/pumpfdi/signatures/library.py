@@ -4,6 +4,7 @@ Layout of a library folder ``LIB``::
 
     LIB/manifest.json                         what made it (see build.build_library)
     LIB/failures.jsonl                        one JSON line per failed case (appended live)
+    LIB/.build.lock                           only while a build runs: who holds the folder
     LIB/data/fault_mode=<mode>/part-*.parquet one row per case (indicators + case columns)
     LIB/runs/fault_mode=<mode>/<key>.parquet  the Runs' time series (only with keep_runs)
 
@@ -12,26 +13,42 @@ temporary name, then a rename), so an interrupted sweep keeps every finished cas
 sweep completes, :func:`compact` rewrites each partition as one file sorted in design order
 (small in git, and the same files whether or not the build was resumed). Reading uses
 ``pyarrow.dataset`` with hive partitioning; rows are unique by ``case_key``.
+
+Every file is written through :func:`pumpfdi.atomic.atomic_output` (a full disk is one
+:class:`~pumpfdi.errors.OutputError` line and the previous file is kept). A build holds
+:func:`build_lock` on its folder (``flock``, released by the kernel however the build ends), so a
+second build into the same folder stops at once with a message naming the holder; a failure
+record cut short by a killed build is skipped with a warning, and the next append starts on a
+fresh line.
 """
 
 from __future__ import annotations
 
+import contextlib
 import hashlib
 import json
+import logging
 import os
-from collections.abc import Iterable, Mapping, Sequence
+import socket
+import sys
+from collections.abc import Iterable, Iterator, Mapping, Sequence
 from dataclasses import dataclass
+from datetime import UTC, datetime
 from pathlib import Path
 from typing import Any, Final
 
 import pandas as pd
 
-from pumpfdi.errors import InputError
+from pumpfdi.atomic import atomic_output, output_error
+from pumpfdi.errors import ConfigError, InputError
+
+log = logging.getLogger(__name__)
 
 MANIFEST: Final = "manifest.json"
 FAILURES: Final = "failures.jsonl"
 DATA: Final = "data"
 RUNS: Final = "runs"
+LOCK: Final = ".build.lock"
 #: Manifest fields that hold wall-clock information (ignored when libraries are compared).
 WALL_CLOCK_FIELDS: Final = ("created_utc", "updated_utc", "stats")
 #: Row columns that hold wall-clock information.
@@ -59,9 +76,8 @@ class Library:
 
 def _atomic_bytes(path: Path, payload: bytes) -> None:
     path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f".{path.name}.tmp{os.getpid()}")
-    tmp.write_bytes(payload)
-    os.replace(tmp, path)
+    with atomic_output(path) as tmp:
+        tmp.write_bytes(payload)
 
 
 def write_json(path: Path, data: Mapping[str, Any]) -> None:
@@ -81,9 +97,8 @@ def _write_parquet(df: pd.DataFrame, path: Path) -> None:
 
     table = pa.Table.from_pandas(df, preserve_index=False).replace_schema_metadata(None)
     path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f".{path.name}.tmp{os.getpid()}")
-    pq.write_table(table, tmp, compression="zstd", write_statistics=False)
-    os.replace(tmp, path)
+    with atomic_output(path) as tmp:
+        pq.write_table(table, tmp, compression="zstd", write_statistics=False)
 
 
 def write_part(lib: Path, rows: Sequence[Mapping[str, Any]]) -> list[Path]:
@@ -138,24 +153,141 @@ def done_keys(lib: Path) -> set[str]:
 
 
 def append_failures(lib: Path, failures: Iterable[Mapping[str, Any]]) -> None:
-    """Append failure records to ``failures.jsonl``."""
+    """Append failure records to ``failures.jsonl`` (one ``write`` per call, then fsync).
+
+    A last line cut short by a killed build is ended first, so the new records are whole lines.
+
+    Raises
+    ------
+    OutputError
+        The file cannot be written (full disk, no permission).
+    """
     lib.mkdir(parents=True, exist_ok=True)
-    with (lib / FAILURES).open("a", encoding="utf-8") as fh:
-        for f in failures:
-            fh.write(json.dumps(dict(f), sort_keys=True) + "\n")
+    path = lib / FAILURES
+    text = "".join(json.dumps(dict(f), sort_keys=True) + "\n" for f in failures)
+    try:
+        with path.open("a+b") as fh:
+            if fh.tell() > 0:
+                fh.seek(-1, os.SEEK_END)
+                if fh.read(1) != b"\n":
+                    text = "\n" + text
+            fh.write(text.encode("utf-8"))
+            fh.flush()
+            os.fsync(fh.fileno())
+    except OSError as exc:
+        raise output_error(path, exc) from exc
 
 
 def read_failures(lib: Path) -> dict[str, dict[str, Any]]:
-    """Failure records by case key (the last record of a key wins)."""
+    """Failure records by case key (the last record of a key wins).
+
+    A line that is not a whole JSON record (cut short when a build was killed mid-write, or
+    edited by hand) is skipped with a warning naming the file and line: its case has no row,
+    so a resumed build simply runs it again.
+    """
     path = lib / FAILURES
     if not path.is_file():
         return {}
     out = {}
-    for line in path.read_text(encoding="utf-8").splitlines():
-        if line.strip():
+    try:
+        text = path.read_bytes().decode("utf-8", errors="replace")
+    except OSError as exc:
+        raise InputError(f"{path}: cannot read ({exc.strerror or exc})") from exc
+    for number, line in enumerate(text.splitlines(), start=1):
+        if not line.strip():
+            continue
+        try:
             rec = json.loads(line)
-            out[str(rec["case_key"])] = rec
+            key = str(rec["case_key"])
+        except (ValueError, KeyError, TypeError):
+            log.warning("%s: line %d is not a whole failure record; skipped", path, number)
+            continue
+        out[key] = rec
     return out
+
+
+def _holder_text(lock: Path) -> str:
+    try:
+        info = json.loads(lock.read_text(encoding="utf-8"))
+        return f"pid {info['pid']} on {info['host']} since {info['started_utc']}: {info['command']}"
+    except (OSError, ValueError, KeyError, TypeError):
+        return "holder unknown"
+
+
+@contextlib.contextmanager
+def build_lock(lib: Path) -> Iterator[None]:
+    """Hold the exclusive build lock of a library folder for the block.
+
+    The lock is ``flock`` on ``LIB/.build.lock``, which records who holds it (pid, host, start
+    time, command); the kernel releases it when the holder exits, however it exits (also on
+    ``kill -9``), and the file is removed on a normal release.
+
+    Raises
+    ------
+    ConfigError
+        Another build holds the folder (the message names it).
+    OutputError
+        The lock file cannot be created (read-only folder, full disk).
+    """
+    import fcntl
+
+    path = lib / LOCK
+    while True:
+        try:
+            fd = os.open(path, os.O_RDWR | os.O_CREAT, 0o644)
+        except OSError as exc:
+            raise output_error(path, exc) from exc
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            os.close(fd)
+            raise ConfigError(
+                f"{lib}: another build is running into this folder ({_holder_text(path)}); "
+                "wait for it to finish or stop it"
+            ) from None
+        try:  # the holder before us may have removed the file after we opened it: retry
+            same = os.fstat(fd).st_ino == os.stat(path).st_ino
+        except FileNotFoundError:
+            same = False
+        if same:
+            break
+        os.close(fd)
+    try:
+        info = {
+            "pid": os.getpid(),
+            "host": socket.gethostname(),
+            "started_utc": datetime.now(UTC).strftime("%Y-%m-%dT%H:%M:%SZ"),
+            "command": " ".join(["pumpfdi", *sys.argv[1:]]) if sys.argv else "python",
+        }
+        try:
+            os.ftruncate(fd, 0)
+            os.write(fd, (json.dumps(info) + "\n").encode())
+        except OSError as exc:
+            raise output_error(path, exc) from exc
+        yield
+    finally:
+        with contextlib.suppress(OSError):
+            path.unlink()  # while still locked: a waiting opener retries on the new file
+        fcntl.flock(fd, fcntl.LOCK_UN)  # also for copies of the fd in forked children
+        os.close(fd)
+
+
+def lock_holder(lib: Path) -> str | None:
+    """Who holds the build lock of a folder (``None`` when no build is running into it)."""
+    import fcntl
+
+    path = Path(lib) / LOCK
+    try:
+        fd = os.open(path, os.O_RDONLY)
+    except OSError:
+        return None
+    try:
+        fcntl.flock(fd, fcntl.LOCK_SH | fcntl.LOCK_NB)
+    except BlockingIOError:
+        return _holder_text(path)
+    finally:
+        os.close(fd)
+    return None
 
 
 def compact(lib: Path, keys_in_order: Sequence[str]) -> int:
@@ -261,9 +393,18 @@ def summary(library: Library) -> str:
     m = library.manifest
     t = library.table
     d = m["design"]
+    status = str(m.get("status", "?"))
+    if status == "running":
+        holder = lock_holder(library.path)
+        status = (
+            f"running ({holder})"
+            if holder is not None
+            else "interrupted (the build that was running stopped without closing the "
+            "library; run it again to resume)"
+        )
     lines = [
         f"library {library.path}",
-        f"  status: {m.get('status', '?')}; {len(t)} of {m.get('n_cases', '?')} cases done, "
+        f"  status: {status}; {len(t)} of {m.get('n_cases', '?')} cases done, "
         f"{len(m.get('failures', []))} failed",
         f"  pump: {m.get('pump_id')} (params hash {str(m.get('params_hash', ''))[:12]})",
         f"  profile: {m.get('profile', {}).get('id')} ({m.get('profile', {}).get('duration_s')} s)",

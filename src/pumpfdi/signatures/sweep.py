@@ -51,6 +51,7 @@ from typing import Any, Final
 from pumpfdi._version import __version__
 from pumpfdi.errors import ConfigError, where
 from pumpfdi.params.keys import split_edge
+from pumpfdi.tomlio import read_toml
 from pumpfdi.units import to_si
 
 #: Condition keys (SI) a sweep may vary, and the simulate() keyword each one sets.
@@ -252,7 +253,7 @@ def load_design(path: str | Path, **overrides: Any) -> SweepDesign:
     """
     p = Path(path)
     try:
-        data = tomllib.loads(p.read_text(encoding="utf-8"))
+        data = read_toml(p)
     except OSError as exc:
         raise ConfigError(f"{p}: cannot read sweep design ({exc.strerror or exc})") from exc
     except tomllib.TOMLDecodeError as exc:

@@ -66,4 +66,33 @@ def test_check_bad_file_prints_one_line_and_returns_1(
     captured = capsys.readouterr()
     assert captured.out == ""
     lines = captured.err.strip().splitlines()
-    assert lines == [f"pumpfdi: error: {path}: geometry.r2_mm: must be > r1_m (12 mm <= 12.45 mm)"]
+    # the rule names r1 as the file wrote it (r1_mm), not by its SI field name (r1_m)
+    assert lines == [f"pumpfdi: error: {path}: geometry.r2_mm: must be > r1_mm (12 mm <= 12.45 mm)"]
+
+
+def test_check_reports_every_error_in_the_files_key_names(
+    variant: Callable[..., Path], capsys: pytest.CaptureFixture[str]
+) -> None:
+    path = variant(
+        ("piston_diameter_mm = 7.0", "piston_diameter_mm = -7.0"),  # field bound
+        ("groove_area_mm2 = 0.5", "groove_area_furlong = 0.5"),  # unknown key, so one missing
+        ("plate_film_um = 12.0", "plate_film_um = 1200000.0"),  # field bound
+        ("bore_mm = 12.0", "bore_mm = 40.0"),  # cross-field rule of [bearings]
+        ("accumulator_precharge_bar = 40.0", "accumulator_precharge_bar = 60.0"),  # [circuit]
+    )
+    assert main(["params", "check", str(path)]) == 1
+    err = capsys.readouterr().err.splitlines()
+    assert err[-1] == f"pumpfdi: {path}: 6 error(s)"
+    text = "\n".join(err)
+    for key in (
+        "geometry.piston_diameter_mm: -7 mm is outside",
+        "geometry.groove_area_mm2: missing (required)",
+        "geometry.groove_area_furlong: unknown key; did you mean groove_area_mm2?",
+        "leakage.plate_film_um: 1.2e+06 um is outside",
+        "bearings.outer_diameter_mm: must be > bore_mm 40 mm",
+        "circuit.accumulator_precharge_bar: must be <= charge_pressure_bar 50 bar",
+    ):
+        assert key in text
+    # no SI field name of a key the file wrote in edge units
+    for si in ("bore_m ", "charge_pressure_pa", "plate_film_m", "groove_area_m2"):
+        assert si not in text

@@ -51,7 +51,7 @@ CROSS = [
         "pitch_radius_mm = 14.65",
         "pitch_radius_mm = 17.0",
         "geometry.pitch_radius_mm",
-        "between r2_m and r3_m",
+        "between r2_mm and r3_mm",
     ),
     (
         "piston_diameter_mm = 7.0",
@@ -81,19 +81,19 @@ CROSS = [
         "slot_a_start_deg = 18.0",
         "slot_a_start_deg = 2.0",
         "geometry.slot_a_start_deg",
-        "groove_angle_rad must be >= 0",
+        "groove_angle_deg must be >= 0",
     ),
     (
         "groove_area_mm2 = 0.5",
         "groove_area_mm2 = 14.0",
         "geometry.groove_area_mm2",
-        "must be < slot_full_area_m2",
+        "must be < slot_full_area_mm2",
     ),
     (
         "slot_full_area_mm2 = 14.0",
         "slot_full_area_mm2 = 16.0",
         "geometry.slot_full_area_mm2",
-        "<= barrel_hole_area_m2",
+        "<= barrel_hole_area_mm2",
     ),
     (
         "barrel_hole_area_mm2 = 15.34",
@@ -105,7 +105,7 @@ CROSS = [
         "barrel_hole_area_mm2 = 15.34",
         "barrel_hole_area_mm2 = 18.0",
         "geometry.barrel_hole_area_mm2",
-        r"implies a port 35.1988 deg wide .* port_width_rad is 30 deg: they must agree within 10%",
+        r"implies a port 35.1988 deg wide .* port_width_deg is 30 deg: they must agree within 10%",
     ),
     (
         'name = "MIL-PRF-83282"',
@@ -118,7 +118,7 @@ CROSS = [
         "outer_diameter_mm = 28.0",
         "outer_diameter_mm = 10.0",
         "bearings.outer_diameter_mm",
-        "must be > bore_m",
+        "must be > bore_mm",
     ),
     (
         "static_load_rating_n = 2360.0",
@@ -130,31 +130,31 @@ CROSS = [
         "accumulator_precharge_bar = 40.0",
         "accumulator_precharge_bar = 60.0",
         "circuit.accumulator_precharge_bar",
-        "<= charge_pressure_pa 50 bar",
+        "<= charge_pressure_bar 50 bar",
     ),
     (
         "relief_setting_bar = 380.0",
         "relief_setting_bar = 40.0",
         "circuit.relief_setting_bar",
-        "> charge_pressure_pa",
+        "> charge_pressure_bar",
     ),
     (
         "check_full_open_dp_bar = 1.0",
         "check_full_open_dp_bar = 0.2",
         "circuit.check_full_open_dp_bar",
-        "> check_cracking_dp_pa",
+        "> check_cracking_dp_bar",
     ),
     (
         "check_leak_area_mm2 = 0.0",
         "check_leak_area_mm2 = 30.0",
         "circuit.check_leak_area_mm2",
-        "< check_area_m2",
+        "< check_area_mm2",
     ),
     (
         "max_fluid_temp_degc = 135.0",
         "max_fluid_temp_degc = -50.0",
         "limits.max_fluid_temp_degc",
-        "> min_fluid_temp_k",
+        "> min_fluid_temp_degc",
     ),
     (
         "piston_clearance_um = [12.0, 12.0, 12.0, 12.0, 12.0, 12.0, 12.0]",
@@ -184,13 +184,13 @@ CROSS = [
         "contact_height_um = 2.0",
         "contact_height_um = 20.0",
         "barrel.contact_height_um",
-        "< leakage.plate_film_m",
+        "< leakage.plate_film_um",
     ),
     (
         "max_pressure_bar = 350.0",
         "max_pressure_bar = 30.0",
         "limits.max_pressure_bar",
-        "> circuit.charge_pressure_pa",
+        "> circuit.charge_pressure_bar",
     ),
     (
         "reference_temp_degc = 40.0",
@@ -236,7 +236,7 @@ STRUCTURE = [
         "geometry.piston_diameter_mm",
         "must be a number in mm",
     ),
-    ("bore_mm = 12.0\n", "", "bearings.bore_m", "missing"),
+    ("bore_mm = 12.0\n", "", "bearings.bore_mm", "missing"),
     (
         'kinematics = "003 sec. II: fixed-displacement, axial-piston, bent-axis pump"',
         'kinematics = "a datasheet"',
@@ -252,6 +252,8 @@ STRUCTURE = [
 ]
 
 
+# Messages name every key as the file wrote it (edge units: r1_mm, charge_pressure_bar), never
+# by its SI field name (issue 14 item 7).
 def _expect(path: Path, key: str, rule: str) -> None:
     with pytest.raises(ConfigError) as info:
         load_pump(path)

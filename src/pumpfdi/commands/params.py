@@ -2,8 +2,9 @@
 
 ``show`` prints every value in readable edge units (mm, um, bar, deg, cm3, mm2, rpm, degC) with
 its provenance, plus the derived displacement; ``--json`` prints SI values for machines.
-``--toml`` prints a parameter file to start from; ``check`` validates a user's file and prints
-one line.
+``--toml`` prints a parameter file to start from (``--out FILE`` writes it atomically);
+``check`` validates a user's file and prints every error, one line each, with the keys as the
+file wrote them (edge units included).
 """
 
 from __future__ import annotations
@@ -11,8 +12,11 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import sys
+from pathlib import Path
 from typing import Any
 
+from pumpfdi.errors import ConfigError
 from pumpfdi.units import from_si
 
 
@@ -32,6 +36,12 @@ def add_parser(sub: Any) -> None:
     fmt.add_argument("--json", action="store_true", help="machine-readable SI values")
     fmt.add_argument(
         "--toml", action="store_true", help="a parameter file to start your own pump from"
+    )
+    a.add_argument(
+        "--out",
+        type=Path,
+        metavar="FILE",
+        help="with --toml: write the parameter file (atomically) instead of printing it",
     )
     a.add_argument(
         "--set",
@@ -130,7 +140,7 @@ def _show_json(pump: Any) -> str:
 
 def run(args: argparse.Namespace) -> int:
     """Execute ``params list|show|check``."""
-    from pumpfdi.params import builtin_sets, load_file, load_pump, parse_assignment
+    from pumpfdi.params import builtin_sets, load_pump, parse_assignment
 
     if args.action == "list":
         for set_id, file_name in builtin_sets().items():
@@ -143,14 +153,28 @@ def run(args: argparse.Namespace) -> int:
         pump = load_pump(args.name)
         if args.overrides:
             pump = pump.with_overrides(dict(parse_assignment(s) for s in args.overrides))
-        if args.toml:
+        if args.out is not None and not args.toml:
+            raise ConfigError(f"--out {args.out}: only with --toml (the file must load back)")
+        if args.toml and args.out is not None:
+            from pumpfdi.params.writer import write_toml
+
+            print(f"wrote {write_toml(pump, args.out)}")
+        elif args.toml:
             from pumpfdi.params import to_toml
 
             print(to_toml(pump), end="")
         else:
             print(_show_json(pump) if args.json else _show_text(pump))
         return 0
-    pump = load_file(args.file)
+    from pumpfdi.params.loader import check_file
+
+    pump, errors = check_file(args.file)
+    if pump is None:  # every error, one line each, keys as the file wrote them
+        for line in errors:
+            print(f"pumpfdi: error: {line}", file=sys.stderr)
+        if len(errors) > 1:
+            print(f"pumpfdi: {args.file}: {len(errors)} error(s)", file=sys.stderr)
+        return 1
     rev = float(from_si(pump.geometry.displacement_m3_rad, "cm3/rev"))
     assert math.isfinite(rev)
     print(f"{args.file}: ok ({pump.id}, {rev:.4g} cm3/rev, params_hash {pump.params_hash[:12]})")

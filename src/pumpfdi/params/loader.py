@@ -12,18 +12,19 @@ nesting and size); edge-unit keys are converted to SI
 from __future__ import annotations
 
 import difflib
+import re
 import tomllib
 from functools import lru_cache
 from importlib.resources import files
 from importlib.resources.abc import Traversable
 from os import PathLike, fspath
 from pathlib import Path
-from typing import Any
+from typing import Any, Final
 
 from pydantic import BaseModel, ValidationError
 
 from pumpfdi.errors import ConfigError, where
-from pumpfdi.params.keys import split_edge, to_si_table
+from pumpfdi.params.keys import edge_key, split_edge, to_si_table
 from pumpfdi.params.schema import GROUPS, Interval, ParameterSet
 from pumpfdi.tomlio import loads_toml, read_toml
 
@@ -168,6 +169,89 @@ def _valid_keys(loc: tuple[str | int, ...]) -> list[str]:
     return list(model.model_fields)
 
 
+def _in_file_names(text: str, group: str | None, origin: dict[str, str]) -> str:
+    """Rewrite SI key names in a message as the file wrote them (``r1_m`` -> ``r1_mm``).
+
+    Dotted names (``circuit.charge_pressure_pa``) are looked up directly; bare names are
+    taken as keys of ``group`` (the group whose rule produced the message).
+    """
+
+    def dotted(m: re.Match[str]) -> str:
+        return origin.get(m[0], m[0])
+
+    def bare(m: re.Match[str]) -> str:
+        written = origin.get(f"{group}.{m[0]}")
+        return written.rsplit(".", 1)[-1] if written else m[0]
+
+    text = _DOTTED.sub(dotted, text)
+    return _BARE.sub(bare, text) if group else text
+
+
+_DOTTED: Final = re.compile(r"\b[a-z][a-z0-9]*\.[a-z][a-z0-9_]*\b")
+_BARE: Final = re.compile(r"(?<![.\w])[a-z][a-z0-9]*(?:_[a-z0-9]+)+\b(?!\.)")
+
+
+def _edge_style(origin: dict[str, str]) -> bool:
+    """The file writes keys in edge units (so suggestions and missing keys are named so)."""
+    return any(not k.startswith("provenance.") and k != v for k, v in origin.items())
+
+
+def _error_line(err: dict[str, Any], source: str, origin: dict[str, str]) -> tuple[str, str]:
+    """``(key as written, "source: key: rule broken")`` for one pydantic error."""
+    loc: tuple[str | int, ...] = tuple(err["loc"])
+    kind = err["type"]
+    group = str(loc[0]) if loc and isinstance(loc[0], str) and loc[0] in GROUPS else None
+    if kind == "cross_field":
+        key = str(err["ctx"]["key"])
+        base = [str(p) for p in loc if isinstance(p, str)]
+        idx = key.find("[")
+        head, tail = (key[:idx], key[idx:]) if idx >= 0 else (key, "")
+        parts = tuple(base + head.split("."))
+        path = _display(parts, origin) + tail
+        group = str(parts[0]) if parts and parts[0] in GROUPS else group
+        message = _in_file_names(str(err["ctx"]["message"]), group, origin)
+    else:
+        path = _display(loc, origin)
+        edge = _edge_style(origin)
+        if kind == "extra_forbidden":
+            valid = _valid_keys(loc)
+            near = difflib.get_close_matches(split_edge(str(loc[-1]))[0], valid, n=1)
+            shown = [edge_key(k)[0] if edge else k for k in valid]
+            hint = f"; did you mean {shown[valid.index(near[0])]}?" if near else ""
+            message = f"unknown key{hint} (valid keys: {', '.join(shown)})"
+        elif kind == "missing":
+            if edge and len(loc) == 2 and isinstance(loc[1], str):
+                path = f"{loc[0]}.{edge_key(loc[1])[0]}"
+            message = "missing (required)"
+        elif kind == "interval":
+            message = _interval_text(err, path)
+        else:
+            message = _in_file_names(str(err["msg"]), group, origin)
+    return path, f"{where(source, path)}: {message}"
+
+
+def validation_errors(exc: ValidationError, source: str, origin: dict[str, str]) -> list[str]:
+    """Every error of a pydantic ``ValidationError`` as ``"source: key: rule broken"`` lines.
+
+    Keys and the names inside messages are written as in the file (edge units included).
+
+    Parameters
+    ----------
+    exc : pydantic.ValidationError
+        The error.
+    source : str
+        File name or ``"override"``.
+    origin : dict
+        SI path -> key as written.
+
+    Returns
+    -------
+    list of str
+        One line per error, in the schema's order.
+    """
+    return [_error_line(dict(err), source, origin)[1] for err in exc.errors()]
+
+
 def validation_error(exc: ValidationError, source: str, origin: dict[str, str]) -> ConfigError:
     """Convert the first error of a pydantic ``ValidationError`` to one ConfigError line.
 
@@ -183,35 +267,12 @@ def validation_error(exc: ValidationError, source: str, origin: dict[str, str]) 
     Returns
     -------
     ConfigError
-        ``"source: key: rule broken"`` (with ``(+N more errors)`` when there are several).
+        ``"source: key: rule broken"`` (with ``(+N more errors)`` when there are several;
+        ``pumpfdi params check`` lists them all).
     """
-    errors = exc.errors()
-    err: dict[str, Any] = dict(errors[0])
-    loc: tuple[str | int, ...] = tuple(err["loc"])
-    kind = err["type"]
-    if kind == "cross_field":
-        key = str(err["ctx"]["key"])
-        base = [str(p) for p in loc if isinstance(p, str)]
-        idx = key.find("[")
-        head, tail = (key[:idx], key[idx:]) if idx >= 0 else (key, "")
-        parts = tuple(base + head.split("."))
-        path = _display(parts, origin) + tail
-        message = str(err["ctx"]["message"])
-    else:
-        path = _display(loc, origin)
-        if kind == "extra_forbidden":
-            valid = _valid_keys(loc)
-            near = difflib.get_close_matches(split_edge(str(loc[-1]))[0], valid, n=1)
-            hint = f"; did you mean {near[0]}?" if near else ""
-            message = f"unknown key{hint} (valid keys: {', '.join(valid)})"
-        elif kind == "missing":
-            message = "missing (required)"
-        elif kind == "interval":
-            message = _interval_text(err, path)
-        else:
-            message = str(err["msg"])
-    more = f" (+{len(errors) - 1} more errors)" if len(errors) > 1 else ""
-    return ConfigError(f"{where(source, path)}: {message}{more}")
+    lines = validation_errors(exc, source, origin)
+    more = f" (+{len(lines) - 1} more errors)" if len(lines) > 1 else ""
+    return ConfigError(f"{lines[0]}{more}")
 
 
 def validate(data: dict[str, Any], source: str, origin: dict[str, str]) -> ParameterSet:
@@ -259,6 +320,88 @@ def load_file(path: str | PathLike[str] | Traversable, source: str | None = None
     pset = validate(normalise(raw, name, origin), name, origin)
     pset._source = name
     return pset
+
+
+def _normalise_all(
+    raw: dict[str, Any], source: str, origin: dict[str, str]
+) -> tuple[dict[str, Any], list[str], set[str]]:
+    """:func:`normalise` that goes on past errors: (input, error lines, SI paths in error)."""
+    out: dict[str, Any] = {}
+    errors: list[str] = []
+    bad: set[str] = set()
+    for top, value in raw.items():
+        if top not in GROUPS or not isinstance(value, dict):
+            try:
+                out.update(normalise({top: value}, source, origin))
+            except ConfigError as exc:
+                errors.append(str(exc))
+                bad.add(top)
+            continue
+        table: dict[str, Any] = {}
+        for key, item in value.items():
+            si_key = split_edge(key)[0]
+            if si_key in table:
+                errors.append(
+                    f"{where(source, f'{top}.{key}')}: given twice "
+                    f"({origin[f'{top}.{si_key}']} and {top}.{key})"
+                )
+                continue
+            try:
+                table.update(to_si_table({key: item}, top, source, origin))
+            except ConfigError as exc:
+                errors.append(str(exc))
+                bad.add(f"{top}.{si_key}")
+        out[top] = table
+    return out, errors, bad
+
+
+def check_file(path: str | PathLike[str]) -> tuple[ParameterSet | None, list[str]]:
+    """Validate a parameter file and report every error, not just the first.
+
+    Parameters
+    ----------
+    path : path
+        TOML file.
+
+    Returns
+    -------
+    tuple of (ParameterSet or None, list of str)
+        The set (``None`` when invalid) and one ``"file: key: rule broken"`` line per error,
+        keys as the file wrote them. Cross-field rules of a group are checked once its own
+        fields are valid, so fixing errors may reveal more.
+
+    Examples
+    --------
+    >>> import pathlib, tempfile
+    >>> bad = pathlib.Path(tempfile.mkdtemp()) / "p.toml"
+    >>> text = (builtin_dir() / "mare_2014_eha_mbd7.toml").read_text(encoding="utf-8")
+    >>> _ = bad.write_text(text.replace("r1_mm = 12.45", "r1_mm = 18.0")
+    ...                    .replace("n_bearings = 2", "n_bearings = 0"))
+    >>> for line in check_file(bad)[1]:
+    ...     print(line.split(": ", 1)[1])
+    geometry.r2_mm: must be > r1_mm (13.65 mm <= 18 mm)
+    bearings.n_bearings: 0 is outside [1, 4]
+    """
+    name = str(path)
+    try:
+        raw = _read(path, name)
+    except ConfigError as exc:
+        return None, [str(exc)]
+    origin: dict[str, str] = {}
+    data, errors, bad = _normalise_all(raw, name, origin)
+    try:
+        pset = ParameterSet.model_validate(data)
+    except ValidationError as exc:
+        for err in exc.errors():
+            loc = ".".join(str(p) for p in tuple(err["loc"])[:2])
+            if err["type"] == "missing" and (loc in bad or loc.split(".")[0] in bad):
+                continue  # already reported as written (e.g. a bad unit)
+            errors.append(_error_line(dict(err), name, origin)[1])
+        return None, errors
+    if errors:
+        return None, errors
+    pset._source = name
+    return pset, []
 
 
 def load_pump(name_or_path: str | PathLike[str] | ParameterSet) -> ParameterSet:

@@ -4,14 +4,18 @@
 built-in set (optionally with ``--set`` overrides applied) and validates it with
 ``pumpfdi params check``. Values are written with 12 significant digits in the display unit of
 each field (:func:`pumpfdi.params.schema.display_unit`); loading the text gives back the same
-values to that precision.
+values to that precision. :func:`write_toml` writes the file atomically
+(:func:`pumpfdi.atomic.atomic_output`: a full disk keeps the previous file).
 """
 
 from __future__ import annotations
 
 import json
+from os import PathLike
+from pathlib import Path
 from typing import Any
 
+from pumpfdi.atomic import atomic_output
 from pumpfdi.params.keys import edge_key
 from pumpfdi.params.schema import GROUPS, ParameterSet
 from pumpfdi.units import from_si
@@ -87,3 +91,29 @@ def to_toml(pset: ParameterSet) -> str:
         for key, text in entries.items():
             out.append(f"{edge_key(key)[0]} = {_literal(text, None)}")
     return "\n".join(out) + "\n"
+
+
+def write_toml(pset: ParameterSet, path: str | PathLike[str]) -> Path:
+    """Write :func:`to_toml` of a set to a file, atomically.
+
+    Parameters
+    ----------
+    pset : ParameterSet
+        The set to write.
+    path : str or path
+        Target ``.toml`` (its folder must exist).
+
+    Returns
+    -------
+    Path
+        The file written.
+
+    Raises
+    ------
+    OutputError
+        The file cannot be written (missing folder, full disk); a previous file is kept.
+    """
+    target = Path(path)
+    with atomic_output(target) as tmp:
+        tmp.write_text(to_toml(pset), encoding="utf-8")
+    return target

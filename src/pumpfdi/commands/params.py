@@ -168,14 +168,17 @@ def run(args: argparse.Namespace) -> int:
         return 0
     from pumpfdi.params.loader import check_file
 
-    pump, errors = check_file(args.file)
-    if pump is None:  # every error, one line each, keys as the file wrote them
+    checked, errors = check_file(args.file)
+    if checked is None:  # every error, one line each, keys as the file wrote them
         for line in errors:
             print(f"pumpfdi: error: {line}", file=sys.stderr)
         if len(errors) > 1:
             print(f"pumpfdi: {args.file}: {len(errors)} error(s)", file=sys.stderr)
         return 1
-    rev = float(from_si(pump.geometry.displacement_m3_rad, "cm3/rev"))
+    rev = float(from_si(checked.geometry.displacement_m3_rad, "cm3/rev"))
     assert math.isfinite(rev)
-    print(f"{args.file}: ok ({pump.id}, {rev:.4g} cm3/rev, params_hash {pump.params_hash[:12]})")
+    print(
+        f"{args.file}: ok ({checked.id}, {rev:.4g} cm3/rev, "
+        f"params_hash {checked.params_hash[:12]})"
+    )
     return 0

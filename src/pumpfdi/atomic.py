@@ -17,7 +17,9 @@ from __future__ import annotations
 import contextlib
 import errno
 import os
-import tempfile
+import re
+import secrets
+import stat
 from collections.abc import Iterator
 from os import PathLike
 from pathlib import Path
@@ -40,8 +42,59 @@ def output_error(path: str | PathLike[str], exc: OSError) -> OutputError:
     >>> str(output_error("run.parquet", OSError(28, "No space left on device")))
     'run.parquet: cannot write (No space left on device)'
     """
-    reason = exc.strerror or str(exc) or type(exc).__name__
+    code = _errno(exc)  # pyarrow puts it in the text only: "... Detail: [errno 28] ..."
+    reason = os.strerror(code) if code else (exc.strerror or str(exc) or type(exc).__name__)
     return OutputError(f"{path}: cannot write ({reason})")
+
+
+def _errno(exc: OSError) -> int | None:
+    if exc.errno is not None:
+        return int(exc.errno)
+    found = re.search(r"\[errno (\d+)\]", str(exc))  # pyarrow's wording
+    return int(found[1]) if found else None
+
+
+def _create_beside(target: Path, folder: Path, sfx: str) -> Path:
+    """Create an empty temporary file in ``folder`` with the permissions the target gets.
+
+    ``tempfile.mkstemp`` would make it owner-only (0600) and the rename would carry that over
+    to the output; here a new output gets the usual ``0666 & ~umask`` (the kernel applies the
+    umask to ``os.open``'s mode) and a replaced output keeps its own mode.
+    """
+    try:
+        mode = stat.S_IMODE(target.stat().st_mode)
+    except OSError:
+        mode = None
+    for _ in range(100):
+        name = folder / f".{target.name}.{secrets.token_hex(4)}.tmp{sfx}"
+        try:
+            fd = os.open(name, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o666)
+        except FileExistsError:
+            continue
+        except OSError as exc:
+            raise output_error(target, exc) from exc
+        try:
+            if mode is not None:
+                os.fchmod(fd, mode)
+        finally:
+            os.close(fd)
+        return name
+    raise OutputError(f"{target}: cannot write (no free temporary name in {folder})")
+
+
+def _sync(path: Path) -> None:
+    """Flush a file (or a folder's entries) to the disk, so a crash leaves old or new data."""
+    try:
+        fd = os.open(path, os.O_RDONLY)
+    except OSError:  # pragma: no cover - e.g. a folder that cannot be opened on this system
+        return
+    try:
+        os.fsync(fd)
+    except OSError as exc:
+        if exc.errno not in (errno.EINVAL, errno.EBADF):  # not supported by this file system
+            raise
+    finally:
+        os.close(fd)
 
 
 @contextlib.contextmanager
@@ -82,18 +135,15 @@ def atomic_output(path: str | PathLike[str], *, suffix: str | None = None) -> It
     if not folder.is_dir():
         raise OutputError(f"{target}: cannot write (folder {folder} does not exist)")
     sfx = target.suffix if suffix is None else suffix
-    try:
-        fd, name = tempfile.mkstemp(prefix=f".{target.name}.", suffix=f".tmp{sfx}", dir=folder)
-    except OSError as exc:
-        raise output_error(target, exc) from exc
-    os.close(fd)
-    tmp = Path(name)
+    tmp = _create_beside(target, folder, sfx)
     try:
         yield tmp
+        _sync(tmp)
         os.replace(tmp, target)
+        _sync(folder)
     except OSError as exc:
         tmp.unlink(missing_ok=True)
-        if exc.errno in _OUTPUT_ERRNOS or isinstance(exc, PermissionError):
+        if _errno(exc) in _OUTPUT_ERRNOS or isinstance(exc, PermissionError):
             raise output_error(target, exc) from exc
         raise
     except PumpfdiError as exc:

@@ -225,10 +225,14 @@ def run_rank(args: argparse.Namespace) -> int:
             raise ConfigError(f"{what} {path}: folder {path.parent} does not exist")
     result = rank(open_library(_library_path(args.lib)).table, threshold=args.threshold)
     print(format_ranking(result, top=args.top))
+    from pumpfdi.atomic import atomic_output
+
     if args.png is not None:
-        heatmap_png(result, args.png)
+        with atomic_output(args.png) as tmp:  # a full disk keeps the previous file
+            heatmap_png(result, tmp)
         print(f"wrote {args.png}")
     if args.json is not None:
-        ranking_json(result, args.json)
+        with atomic_output(args.json) as tmp:
+            ranking_json(result, tmp)
         print(f"wrote {args.json}")
     return 0

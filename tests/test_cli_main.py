@@ -1,0 +1,121 @@
+"""How ``pumpfdi`` ends, for an operator running it unattended (issue 14 items 1 and 7).
+
+Every way a command can stop gives one line on stderr (or none) and a conventional exit status:
+SIGTERM/SIGHUP like Ctrl-C, a reader of stdout that went away (``| head``) without a
+``BrokenPipeError`` traceback, a full disk behind a redirected stdout as one error line.
+"""
+
+from __future__ import annotations
+
+import errno
+import os
+import signal
+import subprocess
+import sys
+import time
+from collections.abc import Iterator
+from pathlib import Path
+
+import pytest
+
+from pumpfdi.cli import main
+
+from .fullfs import SmallFs, mount_small_fs
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+@pytest.fixture
+def small_fs(tmp_path: Path) -> Iterator[SmallFs]:
+    yield from mount_small_fs(tmp_path)
+
+
+def _pumpfdi(*args: str, **kw) -> subprocess.Popen[bytes]:
+    return subprocess.Popen([sys.executable, "-m", "pumpfdi", *args], cwd=ROOT, **kw)
+
+
+def test_a_closed_stdout_pipe_is_a_quiet_exit_141():
+    # `pumpfdi params show eha-mbd7 | true`: the reader is gone before pumpfdi writes
+    proc = _pumpfdi("params", "show", "eha-mbd7", stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    assert proc.stdout is not None and proc.stderr is not None
+    proc.stdout.close()
+    with proc.stderr:
+        err = proc.stderr.read()
+    assert proc.wait(timeout=60) == 141  # 128 + SIGPIPE, what `cat` reports in a pipeline
+    assert err == b""  # no BrokenPipeError traceback, no "Exception ignored" at exit
+
+
+def test_a_full_disk_behind_stdout_is_one_line(small_fs: SmallFs):
+    small_fs.fill()
+    with (small_fs.path / "out.toml").open("wb") as out:
+        proc = _pumpfdi("params", "show", "eha-mbd7", "--toml", stdout=out, stderr=subprocess.PIPE)
+        _, err = proc.communicate(timeout=60)
+    assert proc.returncode == 1
+    assert err.decode() == "pumpfdi: error: stdout: cannot write (No space left on device)\n"
+
+
+@pytest.mark.parametrize(
+    "sig,code,line",
+    [
+        (signal.SIGTERM, 143, "pumpfdi: stopped by SIGTERM"),
+        (signal.SIGHUP, 129, "pumpfdi: stopped by SIGHUP"),
+    ],
+)
+def test_sigterm_and_sighup_stop_like_ctrl_c(monkeypatch, capsys, sig, code, line):
+    from pumpfdi.commands import params
+
+    before = signal.getsignal(sig)
+
+    def slow(args):  # a command that is stopped by a service manager while it runs
+        os.kill(os.getpid(), sig)
+        time.sleep(10)
+        raise AssertionError("not stopped")
+
+    monkeypatch.setattr(params, "run", slow)
+    t0 = time.monotonic()
+    assert main(["params", "list"]) == code  # 128 + the signal number, by convention
+    assert time.monotonic() - t0 < 5.0
+    assert capsys.readouterr().err == line + "\n"
+    assert signal.getsignal(sig) is before  # the handler is main's only while it runs
+
+
+def test_ctrl_c_is_130_and_one_line(monkeypatch, capsys):
+    from pumpfdi.commands import params
+
+    def interrupted(args):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(params, "run", interrupted)
+    assert main(["params", "list"]) == 130
+    assert capsys.readouterr().err == "pumpfdi: interrupted\n"
+
+
+@pytest.mark.parametrize(
+    "exc,line",
+    [
+        (OSError(errno.ENOSPC, "No space left on device", "lib/part.parquet"),
+         "pumpfdi: error: lib/part.parquet: cannot write (No space left on device)"),
+        (OSError(errno.EDQUOT, "Disk quota exceeded"),
+         "pumpfdi: error: output: cannot write (Disk quota exceeded)"),
+    ],
+)  # fmt: skip
+def test_a_disk_error_that_escaped_a_writer_is_still_one_line(monkeypatch, capsys, exc, line):
+    from pumpfdi.commands import params
+
+    def writer(args):
+        raise exc
+
+    monkeypatch.setattr(params, "run", writer)
+    assert main(["params", "list"]) == 1
+    assert capsys.readouterr().err == line + "\n"
+
+
+def test_other_os_errors_are_not_disguised(monkeypatch):
+    from pumpfdi.commands import params
+
+    def bug(args):
+        raise OSError(errno.EBADF, "Bad file descriptor")
+
+    monkeypatch.setattr(params, "run", bug)
+    with pytest.raises(OSError, match="Bad file descriptor"):  # a bug stays visible
+        main(["params", "list"])

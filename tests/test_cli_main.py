@@ -119,3 +119,28 @@ def test_other_os_errors_are_not_disguised(monkeypatch):
     monkeypatch.setattr(params, "run", bug)
     with pytest.raises(OSError, match="Bad file descriptor"):  # a bug stays visible
         main(["params", "list"])
+
+
+@pytest.mark.parametrize(
+    "faults",
+    [
+        ["piston_bore_wear=0.2", "piston_bore_wear=0.5"],
+        ["piston_bore_wear[piston=3]=0.2", "piston_bore_wear[piston=all]=0.5"],  # overlaps
+    ],
+)
+def test_a_fault_given_twice_is_refused_not_last_wins(capsys, faults):
+    argv = ["simulate", "--duration-s", "0.001", "--quiet"]
+    for f in faults:
+        argv += ["--fault", f]
+    assert main(argv) == 1
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1
+    assert f"--fault {faults[1]}: piston_bore_wear is already given (--fault {faults[0]})" in err
+
+
+def test_one_fault_on_different_pistons_is_two_faults():
+    from pumpfdi.commands.simulate import _no_repeated_fault
+    from pumpfdi.faults.apply import parse_fault_args
+
+    texts = ["piston_bore_wear[piston=3]=0.2", "piston_bore_wear[piston=5]=0.5"]
+    _no_repeated_fault(texts, parse_fault_args(texts))  # no error: separate parameters

@@ -185,3 +185,43 @@ def test_no_worker_survives_its_parent_by_5_s(sig):
     assert b"Traceback" not in err, err.decode()
     if sig == signal.SIGTERM:  # handled like Ctrl-C: the loop stops, the workers are killed
         assert proc.returncode == 128 + signal.SIGTERM
+
+
+# --- Dask addresses: a typo is one line, at once -----------------------------------------
+
+
+@pytest.mark.parametrize(
+    "address,message",
+    [
+        ("garbage", "not a Dask scheduler address (missing port number"),
+        ("tcp://scheduler", "not a Dask scheduler address (missing port number"),
+        ("tcp://[::1", "not a Dask scheduler address (invalid address"),
+    ],
+)
+def test_a_bad_scheduler_address_is_one_line(address, message):
+    from pumpfdi.parallel import check_scheduler
+
+    with pytest.raises(ConfigError) as info:
+        check_scheduler(address)
+    assert str(info.value).startswith(f"--scheduler {address}: {message}")
+
+
+def test_a_scheduler_nobody_listens_on_fails_before_any_client(monkeypatch):
+    import socket
+
+    with socket.socket() as s:  # a port that was free a moment ago: nothing listens there
+        s.bind(("127.0.0.1", 0))
+        port = s.getsockname()[1]
+    t0 = time.monotonic()
+    with pytest.raises(ConfigError, match=r"cannot connect \(Connection refused\)"):
+        list(run_tasks(abs, [1], scheduler=f"tcp://127.0.0.1:{port}"))
+    assert time.monotonic() - t0 < 5.0  # no distributed.Client timeout (10 s + 20 s at exit)
+
+
+def test_no_more_workers_than_tasks(caplog):
+    import logging
+
+    with caplog.at_level(logging.WARNING):
+        pids = {pid for _, pid in run_tasks(_sleep_then_pid, [0.2, 0.2], workers=64)}
+    assert len(pids) <= 2  # 2 tasks: 2 processes forked, not 64
+    assert "worker processes on" not in caplog.text  # 2 is not more than the cores

@@ -36,6 +36,7 @@ from __future__ import annotations
 import concurrent.futures as cf
 import contextlib
 import ctypes
+import logging
 import multiprocessing as mp
 import os
 import signal
@@ -47,6 +48,8 @@ from dataclasses import dataclass
 from typing import Any
 
 from pumpfdi.errors import ConfigError, one_line
+
+log = logging.getLogger(__name__)
 
 
 @dataclass(frozen=True)
@@ -295,6 +298,15 @@ def run_tasks(
     n = default_workers() if workers is None else int(workers)
     if n < 1:
         raise ConfigError(f"--workers: must be >= 1, got {n}")
+    if n > 1:  # never more processes than tasks (each costs a fork and its memory)
+        n = max(2, min(n, len(items)))
+        if n > 2 * default_workers():
+            log.warning(
+                "%d worker processes on %d usable cores: they only compete for the cores and "
+                "each holds its own memory",
+                n,
+                default_workers(),
+            )
     if n == 1:
         if warm is not None:
             warm(*warm_args)
@@ -335,6 +347,52 @@ def run_tasks(
             pool.shutdown(wait=True, cancel_futures=True)
 
 
+#: Seconds to wait for a Dask scheduler to answer. [s]
+CONNECT_TIMEOUT_S = 10.0
+
+
+def check_scheduler(address: str) -> None:
+    """Check a Dask scheduler address: its syntax, and for TCP/TLS that something listens.
+
+    Called before any work starts, so a typo fails in a second with one line rather than
+    with a traceback (and a 20 s hang at exit) from inside ``distributed``.
+
+    Raises
+    ------
+    ConfigError
+        Not an address (``garbage``, ``tcp://host`` without a port), or nothing accepts a
+        connection there within :data:`CONNECT_TIMEOUT_S`.
+
+    Examples
+    --------
+    >>> check_scheduler("tcp://scheduler")  # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+    ...
+    pumpfdi.errors.ConfigError: --scheduler tcp://scheduler: not a Dask scheduler address ...
+    """
+    import socket
+
+    from distributed.comm.addressing import parse_address, parse_host_port
+
+    try:
+        scheme, location = parse_address(address)
+        host_port = parse_host_port(location) if scheme in ("tcp", "tls") else None
+    except ValueError as exc:
+        raise ConfigError(
+            f"--scheduler {address}: not a Dask scheduler address ({exc}); write e.g. "
+            "tcp://host:8786"
+        ) from None
+    if host_port is None:  # inproc://, ucx://, ...: distributed checks them when connecting
+        return
+    try:
+        socket.create_connection(host_port, timeout=CONNECT_TIMEOUT_S).close()
+    except OSError as exc:
+        reason = exc.strerror or type(exc).__name__
+        if isinstance(exc, TimeoutError):
+            reason = f"no answer in {CONNECT_TIMEOUT_S:g} s"
+        raise ConfigError(f"--scheduler {address}: cannot connect ({reason})") from None
+
+
 def _run_dask(
     fn: Callable[[Any], Any], items: Sequence[Any], scheduler: str | Any
 ) -> Iterator[tuple[int, Any]]:
@@ -343,11 +401,12 @@ def _run_dask(
     own = isinstance(scheduler, str)
     client: Any = scheduler
     if own:
+        check_scheduler(scheduler)  # before a Client exists: a failed one hangs 20 s in __del__
         try:
             client = distributed.Client(  # type: ignore[no-untyped-call]
-                scheduler, timeout="10s", set_as_default=False
+                scheduler, timeout=f"{CONNECT_TIMEOUT_S:g}s", set_as_default=False
             )
-        except (OSError, TimeoutError) as exc:
+        except Exception as exc:  # distributed raises OSError, TimeoutError, ValueError, ...
             raise ConfigError(f"--scheduler {scheduler}: cannot connect ({one_line(exc)})") from exc
     try:
         threads = max(1, sum(client.nthreads().values()))

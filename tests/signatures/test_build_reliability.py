@@ -242,3 +242,42 @@ def test_the_cli_says_where_the_build_runs_and_fails_on_failed_cases(
 def test_duplicate_fault_ids_in_a_design_are_refused(design):
     with pytest.raises(ConfigError, match="repeated fault"):
         replace(design, faults=("pressure_sensor_bias", "pressure_sensor_bias"))
+
+
+def test_leftovers_of_a_killed_write_do_not_block_the_resume(design, tmp_path, caplog):
+    out = tmp_path / "lib"
+    build_library(design, out, workers=1, max_cases=2, progress=False)
+    part = next((out / "data").glob("fault_mode=*/part-*.parquet"))
+    # kill -9 during a write leaves the temporary file (hidden, named like the target) ...
+    temp = part.with_name(f".{part.name}.0123abcd.tmp.parquet")
+    temp.write_bytes(part.read_bytes()[:100])
+    # ... and a disk error can leave a damaged part file
+    broken = part.with_name("part-ffffffffffffffff.parquet")
+    broken.write_bytes(b"PAR1 not really")
+    with pytest.raises(Exception, match="damaged part file") as info:
+        open_library(out)  # a reader names the file
+    assert str(broken) in str(info.value)
+    with caplog.at_level(logging.WARNING):
+        report = build_library(design, out, workers=1, progress=False)
+    assert report.complete and open_library(out).manifest["status"] == "complete"
+    assert not temp.exists() and "removed 1 temporary file(s)" in caplog.text
+    assert broken.with_name(broken.name + ".damaged").exists()  # kept for inspection
+    assert "set aside as part-ffffffffffffffff.parquet.damaged" in caplog.text
+
+
+def test_a_design_too_large_to_enumerate_is_refused_at_once(tmp_path):
+    from pumpfdi.signatures.sweep import cases, seed_list
+
+    with pytest.raises(ConfigError, match=r"--seeds: 1000000000 seeds is more than 100000"):
+        seed_list(1_000_000_000, "--seeds")
+    # defaults: 1 nominal + 8 shipped faults x 2 severities + 28 pairs x 1 = 45 cases per seed
+    big = SweepDesign(seeds=tuple(range(30_000)), pairs=True)
+    t0 = time.monotonic()
+    with pytest.raises(ConfigError, match=r"the design has 1350000 cases .* more than 200000"):
+        build_library(big, tmp_path / "lib", progress=False)
+    assert time.monotonic() - t0 < 10.0 and not (tmp_path / "lib").exists()
+    # the count it quotes is the number of cases the design enumerates
+    small = replace(big, seeds=(0, 1))
+    from pumpfdi.faults import load_faults
+
+    assert len(cases(small, list(load_faults()))) == 2 * 45

@@ -178,7 +178,6 @@ def run(args: argparse.Namespace) -> int:
     rev = float(from_si(checked.geometry.displacement_m3_rad, "cm3/rev"))
     assert math.isfinite(rev)
     print(
-        f"{args.file}: ok ({checked.id}, {rev:.4g} cm3/rev, "
-        f"params_hash {checked.params_hash[:12]})"
+        f"{args.file}: ok ({checked.id}, {rev:.4g} cm3/rev, params_hash {checked.params_hash[:12]})"
     )
     return 0

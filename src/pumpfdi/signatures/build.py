@@ -272,6 +272,11 @@ def build_library(
         raise ConfigError(f"--workers: must be >= 1, got {workers}")
     if max_cases is not None and max_cases < 0:
         raise ConfigError(f"--max-cases: must be >= 0, got {max_cases}")
+    if isinstance(scheduler, str):  # a typo fails now, not after enumerating the cases
+        from pumpfdi.parallel import check_scheduler
+
+        check_scheduler(scheduler)
+    _check_size(design)
     keyed = keyed_cases(design)
     try:
         path.mkdir(parents=True, exist_ok=True)
@@ -298,6 +303,10 @@ def _build_locked(
     on_start: Callable[[str], None] | None,
 ) -> BuildReport:
     """The build proper, with the folder's lock held."""
+    stale = lib_io.remove_stale_temporaries(path)
+    if stale:
+        log.warning("%s: removed %d temporary file(s) of a build that was killed", path, stale)
+    lib_io.set_aside_damaged(path)
     done = lib_io.done_keys(path)
     pending = [kc for kc in keyed if kc[0] not in done]
     skipped = len(keyed) - len(pending)
@@ -360,6 +369,26 @@ def _build_locked(
         }
         missing = _close(path, keyed, manifest, status, error, stats)
     return BuildReport(path, len(keyed), skipped, ran, failed, not missing, wall)
+
+
+#: Most cases one build may hold (keying alone takes ~1 ms per case; split larger sweeps). [-]
+MAX_CASES: Final = 200_000
+
+
+def _check_size(design: SweepDesign) -> None:
+    """Refuse a design too large to enumerate before any case runs (a typo in a count)."""
+    _, _, specs = load_inputs(design.to_dict())
+    n_faults = len(design.faults or specs)
+    n_sev = len({float(s) for s in design.severities if s > 0.0})
+    n_pair = len({float(s) for s in design.pair_severities if s > 0.0})
+    modes = 1 + n_faults * n_sev + (n_faults * (n_faults - 1) // 2 * n_pair if design.pairs else 0)
+    n = len(design.conditions) * len(design.seeds) * modes
+    if n > MAX_CASES:
+        raise ConfigError(
+            f"the design has {n} cases ({len(design.conditions)} conditions x "
+            f"{len(design.seeds)} seeds x {modes} fault cases), more than {MAX_CASES} per "
+            "build; split it into several libraries"
+        )
 
 
 def _where(scheduler: str | Any | None, workers: int | None) -> str:

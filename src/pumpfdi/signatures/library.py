@@ -29,6 +29,7 @@ import hashlib
 import json
 import logging
 import os
+import re
 import socket
 import sys
 from collections.abc import Iterable, Iterator, Mapping, Sequence
@@ -127,10 +128,40 @@ def write_part(lib: Path, rows: Sequence[Mapping[str, Any]]) -> list[Path]:
     return out
 
 
+def _part_files(lib: Path) -> list[Path]:
+    """The dataset's part files (not the hidden temporary files of a write in progress)."""
+    folder = lib / DATA
+    if not folder.is_dir():
+        return []
+    return sorted(f for f in folder.glob("fault_mode=*/*.parquet") if not f.name.startswith("."))
+
+
+#: Temporary files of :func:`pumpfdi.atomic.atomic_output` (and of older pumpfdi versions).
+_TEMP: Final = re.compile(r"^\..+\.(?:[0-9a-f]{8}\.tmp.*|tmp\d+)$")
+
+
+def remove_stale_temporaries(lib: Path) -> int:
+    """Delete temporary files left in a library by a build that was killed mid-write.
+
+    Call only with :func:`build_lock` held (no other writer can be using them).
+
+    Returns
+    -------
+    int
+        Files removed. [-]
+    """
+    removed = 0
+    for f in lib.rglob(".*"):
+        if f.is_file() and _TEMP.match(f.name):
+            f.unlink(missing_ok=True)
+            removed += 1
+    return removed
+
+
 def read_table(lib: Path) -> pd.DataFrame:
     """All rows of a library's dataset (empty frame when there are none), unique by key."""
     folder = lib / DATA
-    files = sorted(folder.glob("fault_mode=*/*.parquet")) if folder.is_dir() else []
+    files = _part_files(lib)
     if not files:
         return pd.DataFrame({"case_key": pd.Series(dtype=str), "fault_mode": pd.Series(dtype=str)})
     import pyarrow.dataset as ds
@@ -140,11 +171,47 @@ def read_table(lib: Path) -> pd.DataFrame:
                              partition_base_dir=str(folder))  # fmt: skip
         df = dataset.to_table().to_pandas()
     except (OSError, ValueError) as exc:  # pyarrow raises ArrowInvalid (a ValueError)
-        raise InputError(f"{folder}: cannot read the signature dataset ({exc})") from exc
+        bad = damaged_parts(lib)
+        what = f"{bad[0][0]}: damaged part file ({bad[0][1]})" if bad else f"{folder}: {exc}"
+        raise InputError(f"cannot read the signature dataset: {what}") from exc
     df["fault_mode"] = df["fault_mode"].astype(str)
     df = df.drop_duplicates("case_key", keep="last")
     out: pd.DataFrame = df.sort_values("case_key", kind="stable").reset_index(drop=True)
     return out
+
+
+def damaged_parts(lib: Path) -> list[tuple[Path, str]]:
+    """Part files that cannot be read whole, with the reason (a few kB each: cheap)."""
+    import pyarrow.parquet as pq
+
+    out = []
+    for f in _part_files(lib):
+        try:
+            pq.read_table(f)
+        except (OSError, ValueError) as exc:
+            out.append((f, str(exc).splitlines()[0] if str(exc) else type(exc).__name__))
+    return out
+
+
+def set_aside_damaged(lib: Path) -> list[Path]:
+    """Rename damaged part files to ``*.damaged`` (their cases then count as not done).
+
+    Call only with :func:`build_lock` held. The files are kept for inspection, outside the
+    dataset; a resumed build runs their cases again.
+
+    Returns
+    -------
+    list of Path
+        The new names.
+    """
+    moved = []
+    for f, reason in damaged_parts(lib):
+        target = f.with_name(f.name + ".damaged")
+        os.replace(f, target)
+        log.warning("%s: unreadable (%s); set aside as %s, its cases run again", f, reason,
+                    target.name)  # fmt: skip
+        moved.append(target)
+    return moved
 
 
 def done_keys(lib: Path) -> set[str]:
@@ -314,7 +381,7 @@ def compact(lib: Path, keys_in_order: Sequence[str]) -> int:
     df = df[keep].copy()
     df["_order"] = df["case_key"].map(order)
     df = df.sort_values("_order").drop(columns="_order")
-    old = sorted((lib / DATA).glob("fault_mode=*/*.parquet"))
+    old = _part_files(lib)
     written = set()
     for mode, part in df.groupby("fault_mode", sort=True):
         path = lib / DATA / f"fault_mode={mode}" / "part-0.parquet"

@@ -292,6 +292,10 @@ def load_design(path: str | Path, **overrides: Any) -> SweepDesign:
         raise ConfigError(f"{p}: {exc}") from None
 
 
+#: Most noise seeds one design may ask for (a count beyond it is taken for a typo). [-]
+MAX_SEEDS: Final = 100_000
+
+
 def seed_list(value: Any, what: str = "seeds") -> tuple[int, ...]:
     """Seeds from a count ``N`` (seeds 0..N-1) or an explicit list.
 
@@ -305,6 +309,8 @@ def seed_list(value: Any, what: str = "seeds") -> tuple[int, ...]:
     if isinstance(value, int):
         if value < 1:
             raise ConfigError(f"{what}: the count must be >= 1, got {value}")
+        if value > MAX_SEEDS:  # a typo must not allocate gigabytes before anything runs
+            raise ConfigError(f"{what}: {value} seeds is more than {MAX_SEEDS} (a typo?)")
         return tuple(range(value))
     if isinstance(value, list) and value and all(isinstance(v, int) for v in value):
         return tuple(int(v) for v in value)

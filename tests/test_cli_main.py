@@ -144,3 +144,18 @@ def test_one_fault_on_different_pistons_is_two_faults():
 
     texts = ["piston_bore_wear[piston=3]=0.2", "piston_bore_wear[piston=5]=0.5"]
     _no_repeated_fault(texts, parse_fault_args(texts))  # no error: separate parameters
+
+
+def test_a_negative_seed_is_a_usage_error_not_a_traceback(capsys):
+    assert main(["simulate", "--seed", "-1", "--duration-s", "0.001"]) == 2
+    err = capsys.readouterr().err
+    assert err == "pumpfdi simulate: error: argument --seed: '-1' must be >= 0 (see pumpfdi " \
+        "simulate --help)\n"  # fmt: skip
+
+
+def test_negative_seeds_in_a_design_are_refused():
+    from pumpfdi.errors import ConfigError
+    from pumpfdi.signatures.sweep import SweepDesign
+
+    with pytest.raises(ConfigError, match=r"sweep.seeds: seeds must be integers >= 0"):
+        SweepDesign(seeds=(0, -1))

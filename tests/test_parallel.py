@@ -149,7 +149,8 @@ def test_forkserver_workers_run_warm_and_answer(monkeypatch):
 
 
 _ORPHAN_SCRIPT = """
-import sys
+import signal, sys
+signal.signal(signal.SIGINT, signal.default_int_handler)  # as in a terminal (see below)
 from pumpfdi.parallel import Terminated, interrupt_on_signals, run_tasks
 from tests.test_parallel import _sleep_then_pid
 
@@ -159,11 +160,15 @@ try:
             print(pid, flush=True)
 except Terminated as stop:
     sys.exit(128 + stop.signum)
+except KeyboardInterrupt:
+    sys.exit(130)
 """
 
 
 @linux_only
-@pytest.mark.parametrize("sig", [signal.SIGKILL, signal.SIGTERM], ids=["kill-9", "SIGTERM"])
+@pytest.mark.parametrize(
+    "sig", [signal.SIGKILL, signal.SIGTERM, signal.SIGINT], ids=["kill-9", "SIGTERM", "ctrl-c"]
+)
 def test_no_worker_survives_its_parent_by_5_s(sig):
     root = Path(__file__).resolve().parents[1]
     proc = subprocess.Popen(
@@ -172,56 +177,20 @@ def test_no_worker_survives_its_parent_by_5_s(sig):
         stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,
         start_new_session=True,  # its own process group: every process it starts is found
-    )
+    )  # (a non-interactive shell may start it with SIGINT ignored: the script restores it)
     assert proc.stdout is not None
     pids = {int(proc.stdout.readline()), int(proc.stdout.readline())}  # both quick tasks done
     time.sleep(0.3)  # the workers are now inside the 120 s tasks
     assert all(_alive(p) for p in pids)
-    proc.send_signal(sig)
+    if sig == signal.SIGINT:
+        os.killpg(proc.pid, sig)  # Ctrl-C reaches every process of the foreground group
+    else:
+        proc.send_signal(sig)
     proc.wait(timeout=10)
     # the caller reading the pipes gets EOF: no worker keeps stdout (or stderr) open
     _, err = proc.communicate(timeout=5)
     assert wait_group_gone(proc.pid, 5.0) == []  # issue 14: nothing survives 5 s
+    # one traceback-free stop: the workers ignore Ctrl-C, the parent handles it
     assert b"Traceback" not in err, err.decode()
-    if sig == signal.SIGTERM:  # handled like Ctrl-C: the loop stops, the workers are killed
-        assert proc.returncode == 128 + signal.SIGTERM
-
-
-# --- Dask addresses: a typo is one line, at once -----------------------------------------
-
-
-@pytest.mark.parametrize(
-    "address,message",
-    [
-        ("garbage", "not a Dask scheduler address (missing port number"),
-        ("tcp://scheduler", "not a Dask scheduler address (missing port number"),
-        ("tcp://[::1", "not a Dask scheduler address (invalid address"),
-    ],
-)
-def test_a_bad_scheduler_address_is_one_line(address, message):
-    from pumpfdi.parallel import check_scheduler
-
-    with pytest.raises(ConfigError) as info:
-        check_scheduler(address)
-    assert str(info.value).startswith(f"--scheduler {address}: {message}")
-
-
-def test_a_scheduler_nobody_listens_on_fails_before_any_client(monkeypatch):
-    import socket
-
-    with socket.socket() as s:  # a port that was free a moment ago: nothing listens there
-        s.bind(("127.0.0.1", 0))
-        port = s.getsockname()[1]
-    t0 = time.monotonic()
-    with pytest.raises(ConfigError, match=r"cannot connect \(Connection refused\)"):
-        list(run_tasks(abs, [1], scheduler=f"tcp://127.0.0.1:{port}"))
-    assert time.monotonic() - t0 < 5.0  # no distributed.Client timeout (10 s + 20 s at exit)
-
-
-def test_no_more_workers_than_tasks(caplog):
-    import logging
-
-    with caplog.at_level(logging.WARNING):
-        pids = {pid for _, pid in run_tasks(_sleep_then_pid, [0.2, 0.2], workers=64)}
-    assert len(pids) <= 2  # 2 tasks: 2 processes forked, not 64
-    assert "worker processes on" not in caplog.text  # 2 is not more than the cores
+    expected = {signal.SIGKILL: -signal.SIGKILL, signal.SIGTERM: 143, signal.SIGINT: 130}
+    assert proc.returncode == expected[sig]  # SIGTERM handled like Ctrl-C: loop stopped

@@ -39,6 +39,16 @@ def _number(text: str) -> float:
     return value
 
 
+def _seed(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not an integer") from None
+    if value < 0:  # numpy's generators take seeds >= 0 only
+        raise argparse.ArgumentTypeError(f"{text!r} must be >= 0")
+    return value
+
+
 def add_parser(sub: Any) -> None:
     """Register ``simulate``."""
     p = sub.add_parser(
@@ -63,7 +73,7 @@ def add_parser(sub: Any) -> None:
     p.add_argument("--force-n", type=_number, help="external rod force, actuator load [N]")
     p.add_argument("--duration-s", type=_positive, help="simulated time [s]")
     p.add_argument("--sample-rate-hz", type=_positive, default=20000.0, help="output rate [Hz]")
-    p.add_argument("--seed", type=int, default=0, help="sensor-noise seed")
+    p.add_argument("--seed", type=_seed, default=0, help="sensor-noise seed (integer >= 0)")
     p.add_argument("--sensors", choices=("typical", "ideal"), default="typical")
     p.add_argument(
         "--antialias",

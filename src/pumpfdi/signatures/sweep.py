@@ -133,6 +133,8 @@ class SweepDesign:
             raise ConfigError("sweep.seeds: at least one seed is required")
         if len(set(self.seeds)) != len(self.seeds):
             raise ConfigError(f"sweep.seeds: repeated seed in {list(self.seeds)}")
+        if any(not isinstance(x, int) or isinstance(x, bool) or x < 0 for x in self.seeds):
+            raise ConfigError(f"sweep.seeds: seeds must be integers >= 0, got {list(self.seeds)}")
         if len(set(self.faults)) != len(self.faults):  # would run every case twice
             raise ConfigError(f"sweep.faults: repeated fault in {list(self.faults)}")
         if not (math.isfinite(self.sample_rate_hz) and self.sample_rate_hz > 0.0):

@@ -159,3 +159,16 @@ def test_negative_seeds_in_a_design_are_refused():
 
     with pytest.raises(ConfigError, match=r"sweep.seeds: seeds must be integers >= 0"):
         SweepDesign(seeds=(0, -1))
+
+
+def test_a_closed_stdout_is_not_a_traceback():
+    # `pumpfdi params list >&-` (cron jobs sometimes run with stdout closed): Python then has
+    # sys.stdout = None
+    done = subprocess.run(
+        ["sh", "-c", f'exec "{sys.executable}" -m pumpfdi params list >&-'],
+        cwd=ROOT,
+        capture_output=True,
+        timeout=60,
+        check=False,
+    )
+    assert (done.returncode, done.stderr) == (0, b"")

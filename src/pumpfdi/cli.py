@@ -85,7 +85,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         with interrupt_on_signals():
             code = int(args.handler(args))
             try:  # a write error of buffered output is reported here, not at exit
-                sys.stdout.flush()
+                if sys.stdout is not None:  # None when started with stdout closed (>&-)
+                    sys.stdout.flush()
             except BrokenPipeError:
                 raise
             except OSError as exc:
@@ -131,6 +132,8 @@ def signal_name(signum: int) -> str:
 
 def _fail(message: str, code: int) -> int:
     """Print one line to stderr (if stderr can still be written) and return ``code``."""
+    if sys.stderr is None:  # started with stderr closed: print(file=None) would use stdout
+        return code
     with contextlib.suppress(OSError):  # stderr gone too: the exit status is all that is left
         print(message, file=sys.stderr, flush=True)
     return code

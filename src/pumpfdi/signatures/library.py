@@ -281,6 +281,21 @@ def _holder_text(lock: Path) -> str:
         return "holder unknown"
 
 
+def _try_lock(fd: int, kind: int, tries: int = 20) -> bool:
+    """``flock`` without waiting for a build, but past a reader's brief shared lock (~1 s)."""
+    import fcntl
+    import time
+
+    for attempt in range(tries):
+        try:
+            fcntl.flock(fd, kind | fcntl.LOCK_NB)
+            return True
+        except BlockingIOError:
+            if attempt + 1 < tries:
+                time.sleep(0.05)
+    return False
+
+
 @contextlib.contextmanager
 def build_lock(lib: Path) -> Iterator[None]:
     """Hold the exclusive build lock of a library folder for the block.
@@ -304,9 +319,7 @@ def build_lock(lib: Path) -> Iterator[None]:
             fd = os.open(path, os.O_RDWR | os.O_CREAT, 0o644)
         except OSError as exc:
             raise output_error(path, exc) from exc
-        try:
-            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
-        except BlockingIOError:
+        if not _try_lock(fd, fcntl.LOCK_EX):
             os.close(fd)
             raise ConfigError(
                 f"{lib}: another build is running into this folder ({_holder_text(path)}); "
@@ -349,9 +362,8 @@ def lock_holder(lib: Path) -> str | None:
     except OSError:
         return None
     try:
-        fcntl.flock(fd, fcntl.LOCK_SH | fcntl.LOCK_NB)
-    except BlockingIOError:
-        return _holder_text(path)
+        if not _try_lock(fd, fcntl.LOCK_SH, tries=1):
+            return _holder_text(path)
     finally:
         os.close(fd)
     return None

@@ -178,20 +178,21 @@ def test_documents_are_accepted_iff_depth_at_most_max(value):
 # --- reading: never a hang, never a traceback ---------------------------------------------
 
 
-def test_a_fifo_is_refused_without_waiting_for_a_writer(tmp_path):
-    fifo = tmp_path / "pump.toml"
+@pytest.mark.parametrize("loader", sorted(LOADERS))
+def test_a_fifo_is_refused_without_waiting_for_a_writer(tmp_path, loader):
+    fifo = tmp_path / "x.toml"
     os.mkfifo(fifo)
     box: list[BaseException] = []
-    reader = threading.Thread(target=lambda: _catch(box, fifo), daemon=True)
+    reader = threading.Thread(target=lambda: _catch(box, LOADERS[loader], fifo), daemon=True)
     reader.start()
     reader.join(timeout=5.0)  # open() of a FIFO blocks until a writer comes: never here
     assert not reader.is_alive()
     assert isinstance(box[0], ConfigError) and "not a regular file" in str(box[0])
 
 
-def _catch(box: list[BaseException], path: Path) -> None:
+def _catch(box: list[BaseException], load: Callable[[Path], Any], path: Path) -> None:
     try:
-        read_toml(path)
+        load(path)
     except BaseException as exc:
         box.append(exc)
 

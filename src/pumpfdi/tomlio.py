@@ -15,8 +15,9 @@ the file:
   document (any recursion overflow inside :mod:`tomllib` is reported the same way).
 
 TOML syntax errors are left as :class:`tomllib.TOMLDecodeError`, so each caller keeps its own
-wording for them. :func:`read_toml` adds the reading: a path that is not a regular file (a
-folder, a FIFO that would block forever, a device) or not UTF-8 is one line too.
+wording for them. :func:`read_text_file` (and :func:`read_toml`, which parses what it reads)
+adds the reading: a path that is not a regular file (a folder, a FIFO that would block forever,
+``/dev/zero`` that never ends) or not UTF-8 is one line too.
 """
 
 from __future__ import annotations
@@ -146,8 +147,8 @@ def loads_toml(text: str, source: str) -> dict[str, Any]:
     return doc
 
 
-def read_toml(path: str | PathLike[str], source: str | None = None) -> dict[str, Any]:
-    """Read and parse a TOML file with :func:`loads_toml`.
+def read_text_file(path: str | PathLike[str], source: str | None = None) -> str:
+    """The UTF-8 text of a regular file, read without blocking and at most :data:`MAX_CHARS`.
 
     Parameters
     ----------
@@ -158,16 +159,15 @@ def read_toml(path: str | PathLike[str], source: str | None = None) -> dict[str,
 
     Returns
     -------
-    dict
-        The parsed document.
+    str
+        The text.
 
     Raises
     ------
     ConfigError
-        Missing, not a regular file, unreadable, larger than :data:`MAX_CHARS` bytes, not
-        UTF-8, or refused by :func:`loads_toml`.
-    tomllib.TOMLDecodeError
-        A syntax error.
+        Missing, a folder, not a regular file (a FIFO would block until a writer comes,
+        ``/dev/zero`` never ends), unreadable, larger than :data:`MAX_CHARS` bytes, or not
+        UTF-8.
     """
     name = str(path) if source is None else source
     p = Path(path)
@@ -195,7 +195,32 @@ def read_toml(path: str | PathLike[str], source: str | None = None) -> dict[str,
     if len(data) > MAX_CHARS:
         raise ConfigError(f"{name}: too large for a TOML data file (over {MAX_CHARS} bytes)")
     try:
-        text = data.decode("utf-8")
+        return data.decode("utf-8")
     except UnicodeDecodeError as exc:
         raise ConfigError(f"{name}: not UTF-8 text (bad byte at offset {exc.start})") from None
-    return loads_toml(text, name)
+
+
+def read_toml(path: str | PathLike[str], source: str | None = None) -> dict[str, Any]:
+    """Read (:func:`read_text_file`) and parse (:func:`loads_toml`) a TOML file.
+
+    Parameters
+    ----------
+    path : str or path
+        The file.
+    source : str or None
+        Name for messages (default: the path as given).
+
+    Returns
+    -------
+    dict
+        The parsed document.
+
+    Raises
+    ------
+    ConfigError
+        As :func:`read_text_file` and :func:`loads_toml`.
+    tomllib.TOMLDecodeError
+        A syntax error.
+    """
+    name = str(path) if source is None else source
+    return loads_toml(read_text_file(path, name), name)

@@ -63,7 +63,7 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_valida
 
 from pumpfdi.errors import ConfigError
 from pumpfdi.run import is_channel
-from pumpfdi.tomlio import loads_toml
+from pumpfdi.tomlio import loads_toml, read_text_file
 from pumpfdi.units import canonical_unit, si_unit, to_si, unit_of_name
 
 Law = Literal["step", "linear", "ramp", "exponential"]
@@ -571,7 +571,8 @@ def load_fault(path: str | PathLike[str] | Traversable) -> FaultSpec:
     file: Traversable = path if isinstance(path, Traversable) else Path(fspath(path))
     source = str(path)
     try:
-        raw = loads_toml(file.read_text(encoding="utf-8"), source)
+        text = read_text_file(file) if isinstance(file, Path) else file.read_text("utf-8")
+        raw = loads_toml(text, source)
     except FileNotFoundError:
         raise ConfigError(f"{source}: file not found") from None
     except (OSError, UnicodeDecodeError) as exc:

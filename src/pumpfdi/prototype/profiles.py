@@ -44,7 +44,7 @@ import numpy as np
 from pumpfdi.errors import ConfigError, where
 from pumpfdi.params.keys import split_edge
 from pumpfdi.prototype import layout as L
-from pumpfdi.tomlio import loads_toml
+from pumpfdi.tomlio import loads_toml, read_text_file
 from pumpfdi.units import to_si
 
 LOADS: Final = ("ports", "orifice", "actuator")
@@ -230,7 +230,7 @@ def load_profile(name: str | Path | Profile) -> Profile:
         known = ", ".join(shipped)
         raise ConfigError(f"profile {text!r}: no such built-in profile (known: {known}) or file")
     try:
-        content = path.read_text(encoding="utf-8")
+        content = read_text_file(path, where(path))  # bounded, never blocks on a FIFO
     except OSError as exc:
         raise ConfigError(f"{where(path)}: cannot read profile ({exc.strerror or exc})") from exc
     return parse_profile(content, str(path))

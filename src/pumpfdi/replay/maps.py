@@ -50,7 +50,7 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_valida
 
 from pumpfdi.errors import ConfigError, PumpfdiError, where
 from pumpfdi.run import channel_unit, is_channel
-from pumpfdi.tomlio import loads_toml
+from pumpfdi.tomlio import loads_toml, read_text_file
 from pumpfdi.units import UNITS, canonical_unit
 
 Source = Literal["can", "mcap", "table", "mdf"]
@@ -396,7 +396,7 @@ def load_map(spec: str | PathLike[str]) -> ChannelMap:
     if p.is_dir():
         raise ConfigError(f"{where(p)}: is a directory, not a channel map file")
     try:
-        text = p.read_text(encoding="utf-8")
+        text = read_text_file(p, where(p))  # bounded, never blocks on a FIFO
     except (OSError, UnicodeDecodeError) as exc:
         raise ConfigError(f"{where(p)}: cannot read ({exc})") from exc
     return parse_map(text, p)

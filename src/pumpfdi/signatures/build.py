@@ -237,7 +237,7 @@ def build_library(
     max_cases : int or None
         Run at most this many of the pending cases (then stop, resumable). [-]
     progress : bool
-        Show a tqdm progress bar with ETA.
+        Show a tqdm progress bar with ETA when stderr is a terminal (not into log files).
     on_start : callable or None
         Called once the inputs are valid and the folder is locked, with one line saying what
         runs where (cases to run, the local pool or the Dask scheduler).
@@ -330,7 +330,10 @@ def _build_locked(
         )
     ran = failed = 0
     status, error = "interrupted", None
-    bar = _Bar(total=len(pending), desc="signatures", unit="case", disable=not progress)
+    # progress: a bar on a terminal only (a log file gets the start and summary lines instead)
+    bar = _Bar(
+        total=len(pending), desc="signatures", unit="case", disable=None if progress else True
+    )
     try:
         for results in execute(
             _batches(pending, design, size, keep_runs), workers=workers, scheduler=scheduler

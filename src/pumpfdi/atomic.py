@@ -98,7 +98,9 @@ def _sync(path: Path) -> None:
 
 
 @contextlib.contextmanager
-def atomic_output(path: str | PathLike[str], *, suffix: str | None = None) -> Iterator[Path]:
+def atomic_output(
+    path: str | PathLike[str], *, suffix: str | None = None, durable: bool = True
+) -> Iterator[Path]:
     """Yield a temporary path beside ``path``; rename it over ``path`` when the block succeeds.
 
     Parameters
@@ -109,6 +111,11 @@ def atomic_output(path: str | PathLike[str], *, suffix: str | None = None) -> It
     suffix : str or None
         Suffix of the temporary file (default the target's, so writers that look at the
         suffix - pyarrow, python-can - pick the right format).
+    durable : bool
+        Flush the file to the disk before the rename (and the folder after), so a power cut
+        leaves the old or the new file, never an empty one. ``False`` for files a reader
+        checks and can regenerate (signature-library parts: ~16 ms less per file,
+        benchmarks/RESULTS.md "Atomic outputs").
 
     Yields
     ------
@@ -138,9 +145,11 @@ def atomic_output(path: str | PathLike[str], *, suffix: str | None = None) -> It
     tmp = _create_beside(target, folder, sfx)
     try:
         yield tmp
-        _sync(tmp)
+        if durable:
+            _sync(tmp)
         os.replace(tmp, target)
-        _sync(folder)
+        if durable:
+            _sync(folder)
     except OSError as exc:
         tmp.unlink(missing_ok=True)
         if _errno(exc) in _OUTPUT_ERRNOS or isinstance(exc, PermissionError):

@@ -98,7 +98,8 @@ def _write_parquet(df: pd.DataFrame, path: Path) -> None:
 
     table = pa.Table.from_pandas(df, preserve_index=False).replace_schema_metadata(None)
     path.parent.mkdir(parents=True, exist_ok=True)
-    with atomic_output(path) as tmp:
+    # not fsynced: a part lost to a power cut is found damaged (or missing) and its cases rerun
+    with atomic_output(path, durable=False) as tmp:
         pq.write_table(table, tmp, compression="zstd", write_statistics=False)
 
 

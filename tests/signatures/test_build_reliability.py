@@ -281,3 +281,16 @@ def test_a_design_too_large_to_enumerate_is_refused_at_once(tmp_path):
     from pumpfdi.faults import load_faults
 
     assert len(cases(small, list(load_faults()))) == 2 * 45
+
+
+def test_a_file_system_without_locks_builds_with_a_warning(design, tmp_path, monkeypatch, caplog):
+    import errno
+    import fcntl
+
+    def no_locks(fd, op):  # e.g. an NFS mount without lockd
+        raise OSError(errno.ENOLCK, "No locks available")
+
+    monkeypatch.setattr(fcntl, "flock", no_locks)
+    with caplog.at_level(logging.WARNING):
+        assert build_library(design, tmp_path / "lib", workers=1, progress=False).complete
+    assert "does not support locks; a second build into the same folder" in caplog.text

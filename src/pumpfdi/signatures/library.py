@@ -282,8 +282,12 @@ def _holder_text(lock: Path) -> str:
         return "holder unknown"
 
 
-def _try_lock(fd: int, kind: int, tries: int = 20) -> bool:
-    """``flock`` without waiting for a build, but past a reader's brief shared lock (~1 s)."""
+def _try_lock(fd: int, kind: int, tries: int = 20) -> bool | None:
+    """``flock`` without waiting for a build, but past a reader's brief shared lock (~1 s).
+
+    ``None`` when the file system does not support locks (some network or FUSE mounts).
+    """
+    import errno
     import fcntl
     import time
 
@@ -294,6 +298,10 @@ def _try_lock(fd: int, kind: int, tries: int = 20) -> bool:
         except BlockingIOError:
             if attempt + 1 < tries:
                 time.sleep(0.05)
+        except OSError as exc:
+            if exc.errno in (errno.ENOLCK, errno.EOPNOTSUPP, errno.ENOSYS, errno.EINVAL):
+                return None
+            raise
     return False
 
 
@@ -320,7 +328,17 @@ def build_lock(lib: Path) -> Iterator[None]:
             fd = os.open(path, os.O_RDWR | os.O_CREAT, 0o644)
         except OSError as exc:
             raise output_error(path, exc) from exc
-        if not _try_lock(fd, fcntl.LOCK_EX):
+        locked = _try_lock(fd, fcntl.LOCK_EX)
+        if locked is None:
+            os.close(fd)
+            log.warning(
+                "%s: this file system does not support locks; a second build into the same "
+                "folder would not be detected",
+                lib,
+            )
+            yield
+            return
+        if not locked:
             os.close(fd)
             raise ConfigError(
                 f"{lib}: another build is running into this folder ({_holder_text(path)}); "
@@ -349,7 +367,8 @@ def build_lock(lib: Path) -> Iterator[None]:
     finally:
         with contextlib.suppress(OSError):
             path.unlink()  # while still locked: a waiting opener retries on the new file
-        fcntl.flock(fd, fcntl.LOCK_UN)  # also for copies of the fd in forked children
+        with contextlib.suppress(OSError):
+            fcntl.flock(fd, fcntl.LOCK_UN)  # also for copies of the fd in forked children
         os.close(fd)
 
 
@@ -363,7 +382,7 @@ def lock_holder(lib: Path) -> str | None:
     except OSError:
         return None
     try:
-        if not _try_lock(fd, fcntl.LOCK_SH, tries=1):
+        if _try_lock(fd, fcntl.LOCK_SH, tries=1) is False:
             return _holder_text(path)
     finally:
         os.close(fd)

@@ -157,11 +157,15 @@ def test_a_cut_failure_record_does_not_break_the_resumed_build(design, tmp_path,
 
 def test_a_second_build_is_refused_naming_the_holder(design, tmp_path):
     out = tmp_path / "lib"
-    out.mkdir()
+    build_library(design, out, workers=1, max_cases=1, progress=False)
+    lib_io.write_json(out / lib_io.MANIFEST, {**open_library(out).manifest, "status": "running"})
     with build_lock(out):
         with pytest.raises(ConfigError) as info:
             build_library(design, out, workers=1, progress=False)
-        assert lib_io.lock_holder(out) is not None
+        holder = lib_io.lock_holder(out)
+        assert holder is not None and holder.startswith(f"pid {os.getpid()} on ")
+        # show names the running build (a stale "running" reads "interrupted", see kill -9)
+        assert f"status: running (pid {os.getpid()} on " in summary(open_library(out))
     assert f"another build is running into this folder (pid {os.getpid()} on " in str(info.value)
     assert lib_io.lock_holder(out) is None and not (out / lib_io.LOCK).exists()
     assert build_library(design, out, workers=1, progress=False).complete  # free again

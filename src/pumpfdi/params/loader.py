@@ -196,8 +196,8 @@ def _edge_style(origin: dict[str, str]) -> bool:
     return any(not k.startswith("provenance.") and k != v for k, v in origin.items())
 
 
-def _error_line(err: dict[str, Any], source: str, origin: dict[str, str]) -> tuple[str, str]:
-    """``(key as written, "source: key: rule broken")`` for one pydantic error."""
+def _error_line(err: dict[str, Any], source: str, origin: dict[str, str]) -> str:
+    """``"source: key: rule broken"`` for one pydantic error, the key as the file wrote it."""
     loc: tuple[str | int, ...] = tuple(err["loc"])
     kind = err["type"]
     group = str(loc[0]) if loc and isinstance(loc[0], str) and loc[0] in GROUPS else None
@@ -227,7 +227,7 @@ def _error_line(err: dict[str, Any], source: str, origin: dict[str, str]) -> tup
             message = _interval_text(err, path)
         else:
             message = _in_file_names(str(err["msg"]), group, origin)
-    return path, f"{where(source, path)}: {message}"
+    return f"{where(source, path)}: {message}"
 
 
 def validation_errors(exc: ValidationError, source: str, origin: dict[str, str]) -> list[str]:
@@ -249,7 +249,7 @@ def validation_errors(exc: ValidationError, source: str, origin: dict[str, str])
     list of str
         One line per error, in the schema's order.
     """
-    return [_error_line(dict(err), source, origin)[1] for err in exc.errors()]
+    return [_error_line(dict(err), source, origin) for err in exc.errors()]
 
 
 def validation_error(exc: ValidationError, source: str, origin: dict[str, str]) -> ConfigError:
@@ -396,7 +396,7 @@ def check_file(path: str | PathLike[str]) -> tuple[ParameterSet | None, list[str
             loc = ".".join(str(p) for p in tuple(err["loc"])[:2])
             if err["type"] == "missing" and (loc in bad or loc.split(".")[0] in bad):
                 continue  # already reported as written (e.g. a bad unit)
-            errors.append(_error_line(dict(err), name, origin)[1])
+            errors.append(_error_line(dict(err), name, origin))
         return None, errors
     if errors:
         return None, errors

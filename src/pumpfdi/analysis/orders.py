@@ -251,10 +251,7 @@ def order_spectrum(
     if n_time_per_rev is None:
         n_time_per_rev = th.size / (span / (2.0 * math.pi))
     n = samples_per_rev(n_time_per_rev, n_pistons)
-    from scipy.interpolate import CubicSpline
-
-    grid = th[0] + (2.0 * math.pi / n) * np.arange(whole * n + 1)
-    y = CubicSpline(th, x)(grid)
+    _, y = _angle_grid(th, x, n, whole)
     level = float(np.mean(y[:-1]))  # mean over the whole revolutions
     blocks = _detrended(y, n)[: m_rev * n].reshape(m_rev, n)
     spec = np.fft.rfft(blocks, axis=1) / n
@@ -444,3 +441,155 @@ def run_order_spectrum(
         return None
     k = int(run.meta.get("n_pistons", 7)) if n_pistons is None else int(n_pistons)
     return order_spectrum(th, x, n_pistons=k, max_order=max_order)
+
+
+def _angle_grid(th: FloatArray, x: FloatArray, n: int, whole: int) -> tuple[FloatArray, FloatArray]:
+    """``x`` resampled (cubic spline) onto ``whole * n + 1`` uniform angles from ``th[0]``.
+
+    The one angle-domain resampling of pumpfdi: order spectra, synchronous averages and the
+    envelope order spectra of :mod:`pumpfdi.analysis.spectra` all go through it.
+    """
+    from scipy.interpolate import CubicSpline
+
+    grid = th[0] + (2.0 * math.pi / n) * np.arange(whole * n + 1)
+    return grid, np.asarray(CubicSpline(th, x)(grid))
+
+
+def _increasing(angle_rad: FloatArray, values: FloatArray) -> tuple[FloatArray, FloatArray]:
+    """Finite samples with a strictly increasing angle (a reversed record is negated)."""
+    th = np.asarray(angle_rad, dtype=np.float64)
+    x = np.asarray(values, dtype=np.float64)
+    ok = np.isfinite(th) & np.isfinite(x)
+    th, x = th[ok], x[ok]
+    if th.size and th[-1] < th[0]:
+        th = -th
+    keep = th > np.concatenate(([-np.inf], np.maximum.accumulate(th)[:-1]))
+    return th[keep], x[keep]
+
+
+def angle_resample(
+    angle_rad: FloatArray, values: FloatArray, n_per_rev: int
+) -> tuple[FloatArray, FloatArray]:
+    """A signal resampled to uniform shaft angle over its whole revolutions.
+
+    Parameters
+    ----------
+    angle_rad : ndarray
+        Continuous shaft angle, monotonic (either direction). [rad]
+    values : ndarray
+        Samples at the same instants (NaN dropped), channel unit.
+    n_per_rev : int
+        Angle samples per revolution of the grid. [-]
+
+    Returns
+    -------
+    tuple of ndarray
+        ``(angle_rad, values)`` on the uniform grid, ``whole * n_per_rev`` samples
+        (the last, closing sample of the spline grid dropped); empty arrays when the record
+        spans less than one revolution.
+
+    Examples
+    --------
+    >>> th = np.linspace(0.0, 4 * np.pi, 801)
+    >>> g, y = angle_resample(th, np.cos(th), 8)
+    >>> g.size, round(float(y[2]), 6)
+    (16, 0.0)
+    """
+    th, x = _increasing(angle_rad, values)
+    if th.size < 4:
+        return np.empty(0), np.empty(0)
+    whole = int((th[-1] - th[0]) // (2.0 * math.pi))
+    if whole < 1:
+        return np.empty(0), np.empty(0)
+    grid, y = _angle_grid(th, x, int(n_per_rev), whole)
+    return grid[:-1], y[:-1]
+
+
+@dataclass(frozen=True)
+class SynchronousAverage:
+    """Time-synchronous average (TSA) of a signal over whole shaft revolutions.
+
+    Attributes
+    ----------
+    waveform : ndarray
+        One revolution of the average, ``samples_per_rev`` samples from ``start_angle_rad``,
+        channel unit.
+    n_revolutions : int
+        Revolutions averaged. [-]
+    samples_per_rev : int
+        Angle samples per revolution. [-]
+    start_angle_rad : float
+        Shaft angle of the first sample (modulo a turn, of the input's angle). [rad]
+    """
+
+    waveform: FloatArray
+    n_revolutions: int
+    samples_per_rev: int
+    start_angle_rad: float
+
+    def at(self, angle_rad: FloatArray) -> FloatArray:
+        """The average evaluated at any shaft angles (periodic linear interpolation)."""
+        n = self.samples_per_rev
+        pos = (np.asarray(angle_rad, dtype=np.float64) - self.start_angle_rad) * n / (2 * math.pi)
+        pos = np.mod(pos, n)
+        i0 = np.floor(pos).astype(np.int64)
+        frac = pos - i0
+        w = self.waveform
+        return np.asarray(w[i0 % n] * (1.0 - frac) + w[(i0 + 1) % n] * frac)
+
+
+def synchronous_average(
+    angle_rad: FloatArray,
+    values: FloatArray,
+    *,
+    n_pistons: int = 7,
+    n_per_rev: int | None = None,
+) -> SynchronousAverage | None:
+    """Time-synchronous average over whole revolutions (``001_5fed4d758220a839.txt`` 3.5).
+
+    Parameters
+    ----------
+    angle_rad : ndarray
+        Continuous shaft angle, monotonic (either direction). [rad]
+    values : ndarray
+        Samples at the same instants, channel unit.
+    n_pistons : int
+        Piston count ``k`` of the aliasing-safe grid (:func:`samples_per_rev`). [-]
+    n_per_rev : int or None
+        Grid size; default :func:`samples_per_rev` of the time samples per revolution. [-]
+
+    Returns
+    -------
+    SynchronousAverage or None
+        ``None`` for fewer than one whole revolution.
+
+    Notes
+    -----
+    ``m_p(theta) = 1/M sum_{l=0}^{M-1} p(theta + l Theta)`` (``001`` eq. in sec. 3.5) on the
+    angle grid of :func:`angle_resample`; content not synchronous with the shaft (bearing
+    defect impacts, noise) averages towards zero as ``1/sqrt(M)``.
+
+    Examples
+    --------
+    >>> th = np.linspace(0.0, 40 * np.pi, 20001)
+    >>> tsa = synchronous_average(th, np.sin(3 * th), n_per_rev=64)
+    >>> tsa.n_revolutions, round(float(np.max(tsa.waveform)), 3)
+    (20, 1.0)
+    """
+    th, x = _increasing(angle_rad, values)
+    if th.size < 4:
+        return None
+    span = th[-1] - th[0]
+    if n_per_rev is None:
+        n_per_rev = samples_per_rev(th.size / (span / (2 * math.pi)), n_pistons)
+    n = int(n_per_rev)
+    grid, y = angle_resample(th, x, n)
+    if y.size < n:
+        return None
+    m = y.size // n
+    return SynchronousAverage(
+        waveform=y[: m * n].reshape(m, n).mean(axis=0),
+        n_revolutions=m,
+        samples_per_rev=n,
+        start_angle_rad=float(grid[0]),
+    )

@@ -46,6 +46,7 @@ CHANNELS: Final[dict[str, tuple[str, str]]] = {
 CHANNEL_PATTERNS: Final[dict[str, tuple[str, str]]] = {
     r"p_chamber_\d+_pa": ("Pa", "piston chamber i pressure (simulated only)"),
     r"accel_[a-z0-9]+_[xyz]_m_s2": ("m/s2", "housing acceleration at a named point and axis"),
+    r"mic_[a-z0-9]+_pa": ("Pa", "sound pressure at a named field point (microphone)"),
 }
 
 _PATTERNS: Final = [(re.compile(rf"^{p}$"), v) for p, v in CHANNEL_PATTERNS.items()]

@@ -223,3 +223,57 @@ def antialias_decimate(table: pd.DataFrame, q: int, n: int | None = None) -> pd.
 def describe(specs: Mapping[str, SensorSpec]) -> dict[str, dict[str, float]]:
     """Sensor specifications as JSON-able metadata."""
     return {k: asdict(v) for k, v in specs.items()}
+
+
+def band_limit(
+    values: np.ndarray, sample_rate_hz: float, low_hz: float, high_hz: float, order: int = 2
+) -> np.ndarray:
+    """A transducer's own band limits: causal Butterworth high- and low-pass.
+
+    Parameters
+    ----------
+    values : ndarray
+        True signal, uniformly sampled.
+    sample_rate_hz : float
+        Sample rate. [Hz]
+    low_hz : float
+        Lower -3 dB corner (0: none; e.g. an IEPE accelerometer's high-pass). [Hz]
+    high_hz : float
+        Upper -3 dB corner (>= Nyquist: none; e.g. the mounted-resonance roll-off). [Hz]
+    order : int
+        Order of each edge. [-]
+
+    Returns
+    -------
+    ndarray
+        The signal as the transducer passes it.
+
+    Notes
+    -----
+    Causal, as the transducer's electro-mechanical response is (``scipy.signal.sosfilt``),
+    started in steady state (high-pass: of the record's mean, low-pass: of its first sample) so
+    that a record does not begin with a step response (a zero-phase ``filtfilt`` would need a
+    record much longer than the high-pass time constant).
+
+    Examples
+    --------
+    >>> t = np.arange(20000) / 20000.0
+    >>> y = band_limit(1.0 + np.sin(2 * np.pi * 200 * t), 20000.0, 1.0, 5000.0)
+    >>> round(float(np.std(y[10000:]) * np.sqrt(2)), 2), bool(abs(np.mean(y[10000:])) < 0.05)
+    (1.0, True)
+    """
+    from scipy.signal import butter, sosfilt, sosfilt_zi
+
+    x = np.asarray(values, dtype=np.float64)
+    nyq = 0.5 * sample_rate_hz
+    if x.size == 0:
+        return x.copy()
+    y = x
+    if low_hz > 0.0:
+        sos = butter(order, low_hz / nyq, btype="highpass", output="sos")
+        # steady state of the record's mean (the high-pass has long forgotten any start)
+        y, _ = sosfilt(sos, y, zi=sosfilt_zi(sos) * float(np.mean(y)))
+    if high_hz < nyq:
+        sos = butter(order, high_hz / nyq, btype="lowpass", output="sos")
+        y, _ = sosfilt(sos, y, zi=sosfilt_zi(sos) * float(y[0]))
+    return np.asarray(y if y is not x else x.copy())

@@ -183,7 +183,9 @@ def drifted_values(params: ParameterSet, spec: FaultSpec, severity: float) -> di
         if m is None:
             current = _current(params, path)
             nominal = current
-            if current is None:
+            if current is None and drift.nominal_from is None and drift.start is not None:
+                nominal = drift.start  # unset optional: the file states its healthy value
+            elif current is None:
                 if drift.nominal_from is None:
                     raise ConfigError(
                         f"{spec.source}: {path} is not set in {params.id} and the drift has "

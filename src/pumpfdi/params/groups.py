@@ -403,6 +403,20 @@ class Bearings(BaseModel):
         "Axial distance from the nearer bearing to the plane where the piston forces act "
         "on the shaft (overhung load). [m]"
     )
+    # vibroacoustic chain (pumpfdi.vibro): bearing designation and localised defects
+    designation: Annotated[str, Field(pattern=r"^[A-Za-z0-9 -]{1,32}$")] | None = _opt(
+        "Catalogue designation of the shaft bearings (pumpfdi.vibro.bearings), e.g. '6207'."
+    )
+    outer_race_defect_m: Annotated[float, Interval(0.0, 0.02)] | None = _opt(
+        "Circumferential width of a localised outer-race defect of the near bearing "
+        "(omitted = none; a fault knob). [m]"
+    )
+    inner_race_defect_m: Annotated[float, Interval(0.0, 0.02)] | None = _opt(
+        "Width of a localised inner-race defect of the near bearing (a fault knob). [m]"
+    )
+    ball_defect_m: Annotated[float, Interval(0.0, 0.02)] | None = _opt(
+        "Width of a localised defect on one ball of the near bearing (a fault knob). [m]"
+    )
 
     @model_validator(mode="after")
     def _check(self) -> Bearings:

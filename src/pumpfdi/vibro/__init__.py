@@ -1,0 +1,1 @@
+"""Vibroacoustic chain (placeholder)."""

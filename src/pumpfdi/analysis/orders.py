@@ -593,3 +593,53 @@ def synchronous_average(
         samples_per_rev=n,
         start_angle_rad=float(grid[0]),
     )
+
+
+def synchronous_residual(
+    angle_rad: FloatArray, values: FloatArray, tsa: SynchronousAverage
+) -> FloatArray:
+    """The signal minus its time-synchronous average, at the signal's own samples.
+
+    Parameters
+    ----------
+    angle_rad : ndarray
+        Continuous, increasing shaft angle of the samples (the one the TSA was made from).
+        [rad]
+    values : ndarray
+        Samples, channel unit.
+    tsa : SynchronousAverage
+        Its average (:func:`synchronous_average`).
+
+    Returns
+    -------
+    ndarray
+        Residual at every sample (the non-synchronous part: noise, bearing impacts).
+
+    Notes
+    -----
+    The subtraction is done on the angle grid of the TSA, where it is exact, and the residual
+    is brought back to the time samples by a cubic spline (the residual is band-limited like
+    the signal); interpolating the TSA itself to the samples instead would leave the
+    interpolation error of every sharp synchronous feature in the residual.
+
+    Examples
+    --------
+    >>> th = np.linspace(0.0, 40 * np.pi, 8001)
+    >>> x = np.sin(3 * th) + 0.1 * np.sin(2.5 * th)
+    >>> r = synchronous_residual(th, x, synchronous_average(th, x, n_per_rev=64))
+    >>> bool(np.max(np.abs(r[100:-100] - 0.1 * np.sin(2.5 * th[100:-100]))) < 0.03)
+    True
+    """
+    from scipy.interpolate import CubicSpline
+
+    th = np.asarray(angle_rad, dtype=np.float64)
+    x = np.asarray(values, dtype=np.float64)
+    n = tsa.samples_per_rev
+    grid, y = angle_resample(th, x, n)
+    m = y.size // n
+    resid = y[: m * n] - np.tile(tsa.waveform, m)
+    g = grid[: m * n]
+    out = np.asarray(CubicSpline(g, resid)(np.clip(th, g[0], g[-1])))
+    outside = (th < g[0]) | (th > g[-1])
+    out[outside] = x[outside] - tsa.at(th[outside])
+    return out

@@ -12,8 +12,11 @@ are what this code writes):
 * five global shapes, assigned to the modes in frequency order: (1) bending in the ``xz`` plane
   and (2) in the ``yz`` plane as a cantilever from the flange (``u = s^2``, ``s = 1 - z/Lz``,
   plane sections), (3) axial motion of the cover end (``u_z = s``), (4) torsion about the shaft
-  (rotation ``s``), (5) the first plate ("drum") mode of the rear cover, clamped at its edges
-  (``u_z = (1 - (2x/Lx)^2)(1 - (2y/Ly)^2)`` on the cover face);
+  (rotation ``s``), (5) breathing of the side walls (``x`` walls out, ``y`` walls in, amplitude
+  ``sin(pi z/Lz)`` along the housing and linear across each wall; zero on the shaft axis, so
+  the axial loads leave it alone: a thick, valve-plate-backed cover is assumed to have no
+  plate mode in the band, since a point-loaded cover drum mode gave implausible levels, over
+  1000 m/s2);
 * modal masses ``m_n = sum mu S |psi_n|^2`` over the patches (consistent with the shapes and
   the assumed mass), damping 5 % for every mode (``000`` sec. 4.2);
 * load points on the shaft axis take the beam field there (translations and the section
@@ -25,13 +28,14 @@ order of magnitude of the response (docs/vibro.md: what to replace it with).
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-_SHAPES = ("bending-xz", "bending-yz", "axial", "torsion", "cover-drum")
+_SHAPES = ("bending-xz", "bending-yz", "axial", "torsion", "breathing")
 
 
 @dataclass(frozen=True)
@@ -95,9 +99,11 @@ def _field(h: BoxHousing, xyz: np.ndarray, cover: bool) -> tuple[np.ndarray, np.
     # (4) torsion: rotation s about z
     u[3] = (-s * y, s * x, 0.0)
     r[3] = (0.0, 0.0, s)
-    # (5) cover drum mode (only on the cover face and at its centre)
-    if cover:
-        u[4] = (0.0, 0.0, (1.0 - (2.0 * x / h.lx_m) ** 2) * (1.0 - (2.0 * y / h.ly_m) ** 2))
+    # (5) breathing of the side walls: x walls out, y walls in, sin(pi z / Lz) along the
+    # housing, linear across each wall (zero on the shaft axis: the axial loads do not drive it)
+    b = math.sin(math.pi * z / h.lz_m)
+    u[4] = (2.0 * x / h.lx_m * b, -2.0 * y / h.ly_m * b, 0.0)
+    _ = cover
     return u, r
 
 
@@ -235,8 +241,8 @@ def to_toml(doc: dict[str, Any]) -> str:
 _COMMON = (
     "housing = thin-walled box, mass spread uniformly over its surface (docs/vibro.md)",
     "shapes: bending xz and yz as a cantilever from the mounting flange (u = s^2, plane "
-    "sections), axial cover motion (u_z = s), torsion (rotation s), clamped rear-cover drum "
-    "mode; s = 1 - z/Lz; assigned to the modes in frequency order",
+    "sections), axial cover motion (u_z = s), torsion (rotation s), breathing of the side "
+    "walls (sin(pi z/Lz)); s = 1 - z/Lz; assigned to the modes in frequency order",
     "modal masses = sum over the patches of (areal density x area x |psi|^2)",
     "radiation: each face cut into 3 x 3 patches, monopole equivalent sources with floor image",
 )

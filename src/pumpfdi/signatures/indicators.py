@@ -399,7 +399,7 @@ def unavailable(run: Run) -> dict[str, str]:
     out: dict[str, str] = {}
     for ind in INDICATORS.values():
         for need in ind.channels:
-            if not any(alt in have for alt in need.split("|")):
+            if not any(_has(have, alt) for alt in need.split("|")):
                 out[ind.name] = f"no channel {need.replace('|', ' or ')}"
                 break
         else:
@@ -409,6 +409,22 @@ def unavailable(run: Run) -> dict[str, str]:
                     out[ind.name] = f"no run.meta[{key!r}]"
                     break
     return out
+
+
+def _has(have: set[str], channel: str) -> bool:
+    """A channel, or a pattern ``prefix*``, is among the Run's columns."""
+    if channel.endswith("*"):
+        return any(h.startswith(channel[:-1]) for h in have)
+    return channel in have
+
+
+# ---- vibration hook (pumpfdi.vibro): computed only when the Run has accelerometer channels
+def _vibration(part: Run, k: int) -> dict[str, float]:
+    if not any(c.startswith("accel_") for c in part.channels):
+        return {}
+    from pumpfdi.vibro.indicators import vibration_indicators
+
+    return vibration_indicators(part, n_pistons=k)
 
 
 def _segments(run: Run, segments: str | Iterable[Sequence[Any]] | None) -> list[tuple[str, Run]]:
@@ -504,6 +520,7 @@ def indicators(
                 with np.errstate(all="ignore"), warnings.catch_warnings():
                     warnings.simplefilter("ignore", RuntimeWarning)  # nanmean of all-NaN
                     values.update(group(ctx))
+            values.update(_vibration(part, k))
         for ind in INDICATORS:
             row[ind] = math.nan if ind in missing else float(values.get(ind, math.nan))
         row["unavailable"] = ",".join(sorted(missing))

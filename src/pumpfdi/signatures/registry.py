@@ -5,7 +5,7 @@
 version whenever a definition, a window rule or a default changes.
 
 Inputs are canonical channels (``run.CHANNELS``); an entry ``"a|b"`` means either channel will
-do. ``meta`` lists the Run metadata keys an indicator needs (``displacement_m3_rad``).
+do, ``"accel_*"`` any channel of that pattern. ``meta`` lists the Run metadata keys an indicator needs (``displacement_m3_rad``).
 """
 
 from __future__ import annotations
@@ -14,7 +14,7 @@ from dataclasses import asdict, dataclass
 from typing import Any, Final
 
 #: Version of the indicator definitions (semantic: major = incompatible values).
-INDICATORS_VERSION: Final = "1.0.0"
+INDICATORS_VERSION: Final = "1.1.0"  # 1.1: vibration indicators (pumpfdi.vibro)
 
 _SPEED: Final = "shaft_speed_rad_s|shaft_angle_rad"
 
@@ -258,8 +258,16 @@ def _entries() -> list[Indicator]:
     return out
 
 
+def _vibration_entries() -> list[Indicator]:
+    """Vibration indicators of :mod:`pumpfdi.vibro.indicators` (hook: computed when the Run has
+    ``accel_*`` channels)."""
+    from pumpfdi.vibro.indicators import INDICATOR_SPECS
+
+    return [Indicator(**spec) for spec in INDICATOR_SPECS]
+
+
 #: Indicator name -> definition, in column order.
-INDICATORS: Final[dict[str, Indicator]] = {i.name: i for i in _entries()}
+INDICATORS: Final[dict[str, Indicator]] = {i.name: i for i in _entries() + _vibration_entries()}
 
 
 def indicator_definitions() -> dict[str, Any]:

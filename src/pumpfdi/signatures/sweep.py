@@ -369,6 +369,7 @@ _RESULT_SOURCES: Final = (
     "faults",
     "run.py",
     "signatures/indicators.py",
+    "vibro",
     "analysis",
     "signatures/registry.py",
 )

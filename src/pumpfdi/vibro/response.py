@@ -10,7 +10,7 @@ Time histories (any speed profile, bearing impacts) are computed bin by bin on t
 whole record: the frequency-domain superposition of eq. 4-6 evaluated on every FFT bin. The
 static part of the loads (their mean) is removed (it deflects the housing without
 accelerating it) and the record is preceded by a lead-in that repeats its first shaft
-revolution for at least eight decay times of the slowest mode, so that the response starts in
+revolution for at least twelve decay times of the slowest mode, so that the response starts in
 the periodic steady state instead of ringing from rest; the circular convolution then leaves no
 wrap-around inside the record.
 """
@@ -29,8 +29,8 @@ from pumpfdi.vibro.modal import ModalSet
 FloatArray = npt.NDArray[np.float64]
 ComplexArray = npt.NDArray[np.complex128]
 #: Lead-in length in decay times ``1 / (zeta omega_n)`` of the slowest-decaying mode (assumed:
-#: e^-8 = 3e-4 of a transient left).
-LEAD_DECAY_TIMES = 8.0
+#: e^-12 = 6e-6 of a transient left).
+LEAD_DECAY_TIMES = 12.0
 
 
 def modal_forces(modal: ModalSet, loads: Mapping[str, FloatArray]) -> FloatArray:
@@ -130,14 +130,20 @@ def _lead_in(x: FloatArray, n_pre: int, period: int) -> FloatArray:
     return np.concatenate([head, x], axis=1)
 
 
-def lead_samples(modal: ModalSet, sample_rate_hz: float, n: int) -> int:
-    """Lead-in length: ``LEAD_DECAY_TIMES`` decay times of the slowest mode, rounded up so
-    that the FFT length is fast."""
-    from scipy.fft import next_fast_len
+def _lead_out(x: FloatArray, n_post: int, period: int) -> FloatArray:
+    """``x`` followed by ``n_post`` samples repeating its last ``period``."""
+    if period < 2 or period > x.shape[1]:
+        return np.concatenate([x, np.zeros((x.shape[0], n_post))], axis=1)
+    reps = -(-n_post // period)
+    tail = np.tile(x[:, -period:], reps)[:, :n_post]
+    return np.concatenate([x, tail], axis=1)
 
+
+def lead_samples(modal: ModalSet, sample_rate_hz: float, n: int) -> int:
+    """Lead-in length: ``LEAD_DECAY_TIMES`` decay times of the slowest mode. [-]"""
     tau = 1.0 / float(np.min(modal.damping * modal.omega_rad_s))
     need = int(math.ceil(LEAD_DECAY_TIMES * tau * sample_rate_hz))
-    return int(next_fast_len(n + need, real=True)) - n
+    return need
 
 
 def time_response(
@@ -176,7 +182,12 @@ def time_response(
     n = q.shape[1]
     qc = q - q.mean(axis=1, keepdims=True)
     n_pre = lead_samples(modal, sample_rate_hz, n)
-    x = _lead_in(qc, n_pre, period_samples)
+    # lead-out: the FFT-bin receptance is the band-limited response, whose Gibbs tail reaches
+    # a little before the impulse; a periodic lead-out keeps that tail off the wrapped lead-in
+    from scipy.fft import next_fast_len
+
+    n_post = int(next_fast_len(n + n_pre + n_pre // 4, real=True)) - n - n_pre
+    x = _lead_out(_lead_in(qc, n_pre, period_samples), n_post, period_samples)
     big = x.shape[1]
     w = 2.0 * math.pi * np.fft.rfftfreq(big, 1.0 / sample_rate_hz)
     eta = receptance(modal, w) * rfft(x, axis=1)  # (modes, nf)
@@ -185,11 +196,11 @@ def time_response(
     for i, (pt, ax) in enumerate(accel):
         psi = modal.shape6(pt)[:, axis_index[ax]]
         spec = -(w**2) * (psi @ eta)
-        acc[i] = irfft(spec, big)[n_pre:]
+        acc[i] = irfft(spec, big)[n_pre : n_pre + n]
     mics = np.zeros((0, n))
     if mic_positions_m is not None and len(mic_positions_m):
         eta_dd = np.array([irfft(-(w**2) * e, big) for e in eta])  # modal accelerations
-        mics = pressure_time(modal, eta_dd, sample_rate_hz, mic_positions_m)[:, n_pre:]
+        mics = pressure_time(modal, eta_dd, sample_rate_hz, mic_positions_m)[:, n_pre : n_pre + n]
     return acc, mics
 
 

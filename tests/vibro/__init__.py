@@ -1,0 +1,1 @@
+"""Tests of pumpfdi.vibro (vibroacoustic chain, bearing defects, vibration indicators)."""

@@ -118,8 +118,8 @@ def _scalar_values(pump, spec, s: float) -> list[float]:
     drifted = apply_fault(pump, spec, s)
     for drift, path in zip(spec.drifts, spec.targets(), strict=True):
         v = _read(drifted, path)
-        if v is None:
-            v = _read(drifted, drift.nominal_from)
+        if v is None:  # unset: its nominal_from, or the healthy value the file states (start)
+            v = _read(drifted, drift.nominal_from) if drift.nominal_from else drift.start
         out.extend(v if isinstance(v, tuple) else [v])
     return out
 

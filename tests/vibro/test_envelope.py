@@ -20,7 +20,7 @@ ORDERS = bearing("6205").orders._asdict()  # CWRU drive-end bearing (measured ge
 def _impacts(rng: np.random.Generator, order: float, mod) -> np.ndarray:
     # impacts at the defect order with 1 % slip, each ringing a 3 kHz resonance (5 % damping)
     period = 1 / (order * FR)
-    tk = np.arange(0.0, T, period) + 0.01 * period * rng.standard_normal(int(math.ceil(T / period)))
+    tk = np.arange(0.0, T, period) + 0.01 * period * rng.standard_normal(math.ceil(T / period))
     idx = np.clip(np.round(tk * FS).astype(int), 0, t.size - 1)
     imp = np.zeros_like(t)
     np.add.at(imp, idx, mod(idx))

@@ -127,8 +127,15 @@ def test_shipped_modal_files_are_what_the_generator_writes(tmp_path: Path) -> No
         (lambda s: s.replace("damping_ratio = 0.05", "damping_ratio = 1.5", 1), "damping_ratio"),
         (lambda s: s.replace("modal_mass_kg", "mass_kg", 1), "modes.0.modal_mass_kg: missing"),
         (lambda s: s.replace('role = "valve_plate"\n', "", 1), "valve_plate"),
-        (lambda s: s.replace("[[modes]]", "[[modes]]\nfrequency_hz = 10.0\ndamping_ratio = 0.1\n"
-                             "modal_mass_kg = 1.0\n[[modes]]", 1), "rows, the set has 6 modes"),
+        (
+            lambda s: s.replace(
+                "[[modes]]",
+                "[[modes]]\nfrequency_hz = 10.0\ndamping_ratio = 0.1\n"
+                "modal_mass_kg = 1.0\n[[modes]]",
+                1,
+            ),
+            "rows, the set has 6 modes",
+        ),
     ],
 )
 def test_modal_file_errors_are_one_line(tmp_path: Path, edit, message: str) -> None:

@@ -126,7 +126,7 @@ def amplitude_spectrum(
     spec[1:] *= 2.0
     if n % 2 == 0 and n > 0:
         spec[-1] /= 2.0
-    return np.fft.rfftfreq(n, 1.0 / sample_rate_hz), spec
+    return np.asarray(np.fft.rfftfreq(n, 1.0 / sample_rate_hz), dtype=np.float64), spec
 
 
 def spectral_kurtosis(
@@ -358,4 +358,5 @@ def envelope_order_spectrum(
         return np.empty(0), np.empty(0), 0
     y = y[: m * int(n_per_rev)]
     spec = np.fft.rfft(y - y.mean()) / y.size
-    return np.fft.rfftfreq(y.size, 1.0 / n_per_rev), np.asarray(np.abs(spec) ** 2), m
+    freq = np.asarray(np.fft.rfftfreq(y.size, 1.0 / n_per_rev), dtype=np.float64)
+    return freq, np.asarray(np.abs(spec) ** 2, dtype=np.float64), m

@@ -110,8 +110,7 @@ def run(args: argparse.Namespace) -> int:
 
 
 def _indicators(args: argparse.Namespace) -> int:
-    from pumpfdi.vibro import detected_defects, read_accel_table, vibration_indicators
-    from pumpfdi.vibro import with_bearing
+    from pumpfdi.vibro import detected_defects, read_accel_table, vibration_indicators, with_bearing
 
     if len(args.target) != 2:
         raise ConfigError("vibro indicators: give one FILE")

@@ -112,7 +112,9 @@ def max_ball_load_n(radial_load_n: Any, n_rolling: int, contact_angle_rad: float
     >>> float(max_ball_load_n(900.0, 9, 0.0))
     500.0
     """
-    return 5.0 * np.asarray(radial_load_n, dtype=np.float64) / (n_rolling * np.cos(contact_angle_rad))
+    return (
+        5.0 * np.asarray(radial_load_n, dtype=np.float64) / (n_rolling * np.cos(contact_angle_rad))
+    )
 
 
 def ball_load_n(

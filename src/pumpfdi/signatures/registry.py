@@ -5,7 +5,8 @@
 version whenever a definition, a window rule or a default changes.
 
 Inputs are canonical channels (``run.CHANNELS``); an entry ``"a|b"`` means either channel will
-do, ``"accel_*"`` any channel of that pattern. ``meta`` lists the Run metadata keys an indicator needs (``displacement_m3_rad``).
+do, ``"accel_*"`` any channel of that pattern. ``meta`` lists the Run metadata keys an
+indicator needs (``displacement_m3_rad``).
 """
 
 from __future__ import annotations

@@ -126,7 +126,7 @@ def estimate_geometry(bore_m: float, outer_diameter_m: float) -> tuple[int, floa
     """
     dpw = 0.5 * (bore_m + outer_diameter_m)
     dw = BALL_FRACTION * (outer_diameter_m - bore_m)
-    return int(round(FILL_FRACTION * math.pi * dpw / dw)), dw, dpw
+    return round(FILL_FRACTION * math.pi * dpw / dw), dw, dpw
 
 
 @lru_cache(maxsize=1)

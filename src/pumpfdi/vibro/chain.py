@@ -240,7 +240,7 @@ def vibro_response(
         raise ConfigError(f"microphones: unknown field point {bad[0]!r} (h1 .. h{len(hemi)})")
     mic_pos = np.array([hemi[m] for m in microphones]) if microphones else None
     omega0 = abs(float(ex.speed_rad_s[0]))
-    period = int(round(2 * math.pi / omega0 * fs)) if omega0 > 1e-6 else 0
+    period = round(2 * math.pi / omega0 * fs) if omega0 > 1e-6 else 0
     q = modal_forces(ms, loads)
     acc, mic = time_response(ms, q, fs, accel=accel, mic_positions_m=mic_pos, period_samples=period)
     truth = {"time_s": t}
@@ -279,9 +279,7 @@ def vibro_response(
     return VibroResult(ex, ms, truth_df, measured, meta)
 
 
-def add_vibration(
-    run: Run, pump: ParameterSet | str | None = None, **kwargs: Any
-) -> Run:
+def add_vibration(run: Run, pump: ParameterSet | str | None = None, **kwargs: Any) -> Run:
     """The Run with housing acceleration and microphone channels added.
 
     Parameters

@@ -121,7 +121,7 @@ def defect_force_n(
         order = 2.0 * o.bsf
         surface_speed = o.bsf * 0.5 * dw
     phase = order * th / (2.0 * math.pi)
-    n_ev = int(math.floor(phase[-1]))
+    n_ev = math.floor(phase[-1])
     if n_ev < 1:
         return out
     k = np.arange(1, n_ev + 1, dtype=np.float64)

@@ -104,7 +104,7 @@ def chamber_pressures(run: Run) -> FloatArray:
         p = p - tab["p_case_pa"].to_numpy(dtype=np.float64)[:, None]
     if not np.all(np.isfinite(p)):
         raise ConfigError("run: chamber pressures hold NaN or inf")
-    return p
+    return np.asarray(p, dtype=np.float64)
 
 
 def run_angle(run: Run) -> tuple[FloatArray, FloatArray]:
@@ -212,7 +212,7 @@ def _swash_torque(
 
 def harmonics(
     excitation_: Excitation, signal: FloatArray, max_order: int
-) -> tuple[FloatArray, FloatArray, float]:
+) -> tuple[FloatArray, npt.NDArray[np.complex128], float]:
     """Complex shaft-order harmonics of a load history over its whole revolutions.
 
     Parameters
@@ -263,4 +263,4 @@ def harmonics(
     amp = np.array(out).T
     dur = excitation_.time_s[-1] - excitation_.time_s[0]
     speed_hz = span / (2 * math.pi) / dur if dur > 0 else math.nan
-    return np.arange(max_order + 1, dtype=np.float64), amp if two_d else amp[:, 0], speed_hz
+    return np.arange(max_order + 1, dtype=np.float64), amp if two_d else amp[:, 0], float(speed_hz)

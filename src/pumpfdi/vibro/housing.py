@@ -180,8 +180,12 @@ def modal_document(h: BoxHousing) -> dict[str, Any]:
         points.append({"name": p["name"], "position_m": list(p["position"]), "shape": u,
                        "normal": list(p["normal"]), "area_m2": p["area"]})  # fmt: skip
     modes = [
-        {"frequency_hz": f, "damping_ratio": h.damping_ratio, "modal_mass_kg": float(m),
-         "description": d}  # fmt: skip
+        {
+            "frequency_hz": f,
+            "damping_ratio": h.damping_ratio,
+            "modal_mass_kg": float(m),
+            "description": d,
+        }
         for f, m, d in zip(h.frequencies_hz, masses, _SHAPES, strict=True)
     ]
     return {

@@ -25,8 +25,9 @@ Fisher's method (``-2 sum ln p ~ chi2(2L)``) and the indicator is ``-log10`` of 
 probability. Lines of different defects coincide (``3 BPFO`` and ``2 BPFI`` when
 ``BPFO + BPFI`` is the ball count; sidebands of one near harmonics of another), so defects are
 explained in turn, in the order of the evidence of their whole line family (harmonics and the
-sidebands listed above): each is judged only on its harmonics outside the families (harmonics with +-4 modulation sidebands: shaft for the
-races, cage for the balls) of the defects already detected. Sidebands enter the energy share
+sidebands listed above): each is judged only on its harmonics outside the families (harmonics
+with +-4 modulation sidebands: shaft for the races, cage for the balls) of the defects already
+detected. Sidebands enter the energy share
 only. :data:`DETECTION_SIGNIFICANCE` is the detection threshold.
 
 Multi-channel Runs: each indicator is the maximum over the accelerometer channels (the worst
@@ -82,36 +83,88 @@ DEFECTS: Final = ("bpfo", "bpfi", "bsf", "ftf")
 BAND_FLOOR_FACTOR: Final = 3.0
 
 
-def _spec(name: str, unit: str, meta: tuple[str, ...], targets: tuple[str, ...], text: str,
-          source: str) -> dict[str, Any]:  # fmt: skip
-    return {"name": name, "unit": unit, "channels": ("accel_*", "shaft_speed_rad_s|shaft_angle_rad"),
-            "meta": meta, "targets": targets, "definition": text, "source": source}  # fmt: skip
+_SPEED = "shaft_speed_rad_s|shaft_angle_rad"
 
 
-_WIN = "over the longest one-direction stretch with |speed| > 20 % of its maximum; max over accel_* channels"
+def _spec(
+    name: str, unit: str, meta: tuple[str, ...], targets: tuple[str, ...], text: str, source: str
+) -> dict[str, Any]:
+    return {
+        "name": name,
+        "unit": unit,
+        "channels": ("accel_*", _SPEED),
+        "meta": meta,
+        "targets": targets,
+        "definition": text,
+        "source": source,
+    }
+
+
+_WIN = (
+    "over the longest one-direction stretch with |speed| > 20 % of its maximum (first 10 % "
+    "dropped); max over accel_* channels"
+)
 _BEARING = ("bearing_outer_race", "bearing_inner_race", "bearing_ball")
 _ENV = "Randall & Antoni 2011 (doi:10.1016/j.ymssp.2010.07.017) sec. 3; Antoni 2006 (SK)"
 
 #: Registry data of the vibration indicators (joined to pumpfdi.signatures.registry).
 INDICATOR_SPECS: Final = (
-    _spec("accel_rms_m_s2", "m/s2", (), (*_BEARING, "piston_bore_wear"),
-          f"RMS of the acceleration about its mean {_WIN}", "000_d20ade2252bb5709.txt 4.4"),
-    _spec("accel_crest", "-", (), _BEARING, f"max |x - mean| / RMS {_WIN}",
-          "Randall & Antoni 2011 sec. 1"),
-    _spec("accel_kurtosis", "-", (), _BEARING,
-          f"kurtosis E[(x - mean)^4] / var^2 (3 for Gaussian) {_WIN}", "Randall & Antoni 2011"),
-    _spec("accel_residual_kurtosis", "-", (), _BEARING,
-          f"kurtosis of the signal minus its time-synchronous average {_WIN}",
-          "001_5fed4d758220a839.txt 3.5 (SA); Randall & Antoni 2011 sec. 3.1"),
-    _spec("accel_sync_share", "-", (), (*_BEARING, "piston_bore_wear"),
-          f"power of the time-synchronous average (noise-debiased) over the signal power {_WIN}",
-          "001_5fed4d758220a839.txt 3.5"),
-    _spec("accel_order_k_amp_m_s2", "m/s2", (), ("piston_bore_wear",),
-          f"amplitude of shaft order k (piston passing) of the SA order spectrum {_WIN}",
-          "000_d20ade2252bb5709.txt 3.4 Fig. 7; 003_d91e7a90c08e2f43.txt Fig. 7"),
-    _spec("accel_order_asym", "-", (), ("piston_bore_wear",),
-          f"share of the synchronous order power 1..3k outside the multiples of k {_WIN}",
-          "003_d91e7a90c08e2f43.txt 3.2 Fig. 7 (vibration view)"),
+    _spec(
+        "accel_rms_m_s2",
+        "m/s2",
+        (),
+        (*_BEARING, "piston_bore_wear"),
+        f"RMS of the acceleration about its mean {_WIN}",
+        "000_d20ade2252bb5709.txt 4.4",
+    ),
+    _spec(
+        "accel_crest",
+        "-",
+        (),
+        _BEARING,
+        f"max |x - mean| / RMS {_WIN}",
+        "Randall & Antoni 2011 sec. 1",
+    ),
+    _spec(
+        "accel_kurtosis",
+        "-",
+        (),
+        _BEARING,
+        f"kurtosis E[(x - mean)^4] / var^2 (3 for Gaussian) {_WIN}",
+        "Randall & Antoni 2011",
+    ),
+    _spec(
+        "accel_residual_kurtosis",
+        "-",
+        (),
+        _BEARING,
+        f"kurtosis of the signal minus its time-synchronous average {_WIN}",
+        "001_5fed4d758220a839.txt 3.5 (SA); Randall & Antoni 2011 sec. 3.1",
+    ),
+    _spec(
+        "accel_sync_share",
+        "-",
+        (),
+        (*_BEARING, "piston_bore_wear"),
+        f"power of the time-synchronous average (noise-debiased) over the signal power {_WIN}",
+        "001_5fed4d758220a839.txt 3.5",
+    ),
+    _spec(
+        "accel_order_k_amp_m_s2",
+        "m/s2",
+        (),
+        ("piston_bore_wear",),
+        f"amplitude of shaft order k (piston passing) of the SA order spectrum {_WIN}",
+        "000_d20ade2252bb5709.txt 3.4 Fig. 7; 003_d91e7a90c08e2f43.txt Fig. 7",
+    ),
+    _spec(
+        "accel_order_asym",
+        "-",
+        (),
+        ("piston_bore_wear",),
+        f"share of the synchronous order power 1..3k outside the multiples of k {_WIN}",
+        "003_d91e7a90c08e2f43.txt 3.2 Fig. 7 (vibration view)",
+    ),
     *(
         _spec(f"env_{d}_{kind}", "-", (f"bearing_{d}_order",), targets, text, _ENV)
         for d, targets in (
@@ -121,11 +174,17 @@ INDICATOR_SPECS: Final = (
             ("ftf", ("bearing_ball",)),
         )
         for kind, text in (
-            ("sig", f"detection significance -log10(p) of the {d.upper()} lines (harmonics"
-             f"{' and sidebands' if d in ('bpfi', 'bsf') else ''}) in the squared-envelope "
-             f"order spectrum of the TSA residual, band from the spectral kurtosis {_WIN}"),
-            ("energy", f"share of the squared-envelope spectrum power in the {d.upper()} lines "
-             f"above the local background, same spectrum {_WIN}"),
+            (
+                "sig",
+                f"detection significance -log10(p) of the {d.upper()} lines (harmonics"
+                f"{' and sidebands' if d in ('bpfi', 'bsf') else ''}) in the squared-envelope "
+                f"order spectrum of the TSA residual, band from the spectral kurtosis {_WIN}",
+            ),
+            (
+                "energy",
+                f"share of the squared-envelope spectrum power in the {d.upper()} lines "
+                f"above the local background, same spectrum {_WIN}",
+            ),
         )
     ),
 )
@@ -232,9 +291,7 @@ def _family(defect: str, orders_meta: dict[str, float]) -> list[float]:
     return out
 
 
-def _defect_values(
-    es: EnvelopeSpectrum, orders_meta: dict[str, float]
-) -> dict[str, float]:
+def _defect_values(es: EnvelopeSpectrum, orders_meta: dict[str, float]) -> dict[str, float]:
     o, p = es.orders, es.power
     res = float(o[1] - o[0])
     top = max(max(defect_lines(d, orders_meta)) for d in DEFECTS) * (1 + BACKGROUND_FRACTION)
@@ -382,7 +439,9 @@ def channel_indicators(
     sp = order_spectrum(angle_rad, x, n_pistons=k, max_order=3 * k)
     if sp is not None:
         out["accel_order_asym"] = asymmetry_ratio(sp, k, 3 * k)
-        out["accel_order_k_amp_m_s2"] = float(sp.amplitude[k]) if sp.amplitude.size > k else math.nan
+        out["accel_order_k_amp_m_s2"] = (
+            float(sp.amplitude[k]) if sp.amplitude.size > k else math.nan
+        )
     span_rev = abs(angle_rad[-1] - angle_rad[0]) / (2 * math.pi)
     grid = samples_per_rev(2.0 * x.size / max(span_rev, 1e-12), k)  # 2x the time density
     tsa = synchronous_average(angle_rad, x, n_pistons=k, n_per_rev=grid)

@@ -142,7 +142,7 @@ def _lead_out(x: FloatArray, n_post: int, period: int) -> FloatArray:
 def lead_samples(modal: ModalSet, sample_rate_hz: float, n: int) -> int:
     """Lead-in length: ``LEAD_DECAY_TIMES`` decay times of the slowest mode. [-]"""
     tau = 1.0 / float(np.min(modal.damping * modal.omega_rad_s))
-    need = int(math.ceil(LEAD_DECAY_TIMES * tau * sample_rate_hz))
+    need = math.ceil(LEAD_DECAY_TIMES * tau * sample_rate_hz)
     return need
 
 
@@ -189,7 +189,7 @@ def time_response(
     n_post = int(next_fast_len(n + n_pre + n_pre // 4, real=True)) - n - n_pre
     x = _lead_out(_lead_in(qc, n_pre, period_samples), n_post, period_samples)
     big = x.shape[1]
-    w = 2.0 * math.pi * np.fft.rfftfreq(big, 1.0 / sample_rate_hz)
+    w = np.asarray(2.0 * math.pi * np.fft.rfftfreq(big, 1.0 / sample_rate_hz), dtype=np.float64)
     eta = receptance(modal, w) * rfft(x, axis=1)  # (modes, nf)
     acc = np.zeros((len(accel), n))
     axis_index = {"x": 0, "y": 1, "z": 2}

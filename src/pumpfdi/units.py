@@ -56,6 +56,7 @@ SUFFIX_UNITS: Final[dict[str, str]] = {
     "_1_s": "1/s",
     "_1_pa": "1/Pa",
     "_1_k": "1/K",
+    "_1_m": "1/m",  # rotation mode-shape values per unit modal coordinate (pumpfdi.vibro)
     "_ns": "ns",  # integer log times of MCAP/CAN files (exact, no float rounding)
 }
 

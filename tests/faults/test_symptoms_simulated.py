@@ -33,8 +33,9 @@ def table() -> dict[str, list[Any]]:
     nominal = None
     for fid, spec in load_faults().items():
         rows = []
+        vib = any(n.startswith(("accel_", "env_")) for n in spec.symptoms)
         for s in SEVERITIES:
-            if s == 0.0 and nominal is not None:
+            if s == 0.0 and nominal is not None and not vib:
                 rows.append(nominal)
                 continue
             faults = [(spec, s)]
@@ -45,9 +46,14 @@ def table() -> dict[str, list[Any]]:
                 seed=1,
                 faults=fault_records(faults),
             )
+            if vib:
+                # vibration symptoms (bearing defects): the vibroacoustic chain adds them
+                from pumpfdi.vibro import add_vibration
+
+                run = add_vibration(run, apply_fault(pump, spec, s))
             row = indicators(apply_sensor_faults(run, faults), displacement_m3_rad=d).iloc[0]
             rows.append(row)
-            if s == 0.0:
+            if s == 0.0 and not vib:
                 nominal = row
         out[fid] = [spec, rows]
     return out

@@ -72,7 +72,7 @@ def test_nothing_on_a_healthy_machine(seed: int) -> None:
 
 
 @pytest.mark.slow
-def test_simulated_outer_race_defect_is_found() -> None:
+def test_simulated_bearing_defects_are_found() -> None:
     import pumpfdi
     from pumpfdi.faults import apply_fault, load_faults
     from pumpfdi.vibro import add_vibration, vibration_indicators
@@ -81,10 +81,20 @@ def test_simulated_outer_race_defect_is_found() -> None:
     run = pumpfdi.simulate(pump, load="ports", p_a_pa=153e5, p_b_pa=50e5,
                            speed_rad_s=10366 * math.pi / 30, duration_s=0.2,
                            sample_rate_hz=50000.0)  # fmt: skip
-    spec = load_faults()["bearing_outer_race"]
+    faults = load_faults()
     healthy = vibration_indicators(add_vibration(run, pump, seed=1))
     assert detected_defects(healthy) == []
-    for severity in (0.25, 0.5):
-        faulty = vibration_indicators(add_vibration(run, apply_fault(pump, spec, severity), seed=1))
-        assert "bpfo" in detected_defects(faulty), severity
-        assert faulty["env_bpfo_energy"] > healthy["env_bpfo_energy"]
+    # outer race: found alone at every size; inner race and ball: the right defect is the most
+    # significant (a ball defect also lights weak BPFI lines: docs/vibro.md, limitations)
+    for fid, defect in (("bearing_outer_race", "bpfo"), ("bearing_inner_race", "bpfi"),
+                        ("bearing_ball", "bsf")):  # fmt: skip
+        for severity in (0.25, 1.0):
+            pset = apply_fault(pump, faults[fid], severity)
+            v = vibration_indicators(add_vibration(run, pset, seed=1))
+            found = detected_defects(v)
+            sig = {d: v[f"env_{d}_sig"] for d in found}
+            assert found and max(sig, key=lambda d: sig[d]) == defect, (fid, severity, sig)
+            if defect == "bpfo":
+                assert found == ["bpfo"]
+            # the non-synchronous vibration grows with the defect
+            assert v["accel_residual_rms_m_s2"] > 10 * healthy["accel_residual_rms_m_s2"]

@@ -28,13 +28,12 @@ References
 
 from __future__ import annotations
 
-import math
 from typing import Final
 
 import numpy as np
 import numpy.typing as npt
 
-from pumpfdi.analysis.orders import angle_resample
+from pumpfdi.analysis.orders import _detrended, angle_resample
 from pumpfdi.errors import ConfigError
 
 FloatArray = npt.NDArray[np.float64]
@@ -220,9 +219,50 @@ def kurtogram_band(
     >>> bool(lo < 4000.0 < hi), bool(sk > 1.0)
     (True, True)
     """
+    bands = kurtogram_bands(
+        values, sample_rate_hz, levels=levels, low_limit_hz=low_limit_hz,
+        high_limit_hz=high_limit_hz,
+    )  # fmt: skip
+    return max(bands, key=lambda b: b[2])
+
+
+def kurtogram_bands(
+    values: FloatArray,
+    sample_rate_hz: float,
+    *,
+    levels: tuple[int, ...] = KURTOGRAM_LEVELS,
+    low_limit_hz: float = 0.0,
+    high_limit_hz: float | None = None,
+) -> list[tuple[float, float, float]]:
+    """The band of largest spectral kurtosis at each STFT window length (see
+    :func:`kurtogram_band`).
+
+    Parameters
+    ----------
+    values : ndarray
+        Samples.
+    sample_rate_hz : float
+        Sample rate. [Hz]
+    levels : tuple of int
+        STFT window lengths to try. [-]
+    low_limit_hz : float
+        Lowest admissible band edge. [Hz]
+    high_limit_hz : float or None
+        Highest admissible band edge (default 0.45 fs). [Hz]
+
+    Returns
+    -------
+    list of tuple
+        ``(low_hz, high_hz, sk)`` per usable level. [Hz, Hz, -]
+
+    Raises
+    ------
+    ConfigError
+        No level fits the record and the limits.
+    """
     x = np.asarray(values, dtype=np.float64)
     top = 0.45 * sample_rate_hz if high_limit_hz is None else float(high_limit_hz)
-    best = (math.nan, math.nan, -math.inf)
+    out = []
     for n in levels:
         if n * 4 > x.size:
             continue
@@ -232,14 +272,13 @@ def kurtogram_band(
         if not ok.any():
             continue
         i = int(np.argmax(np.where(ok, sk, -np.inf)))
-        if sk[i] > best[2]:
-            best = (float(f[i] - half), float(f[i] + half), float(sk[i]))
-    if not math.isfinite(best[2]):
+        out.append((float(f[i] - half), float(f[i] + half), float(sk[i])))
+    if not out:
         raise ConfigError(
             f"kurtogram: record of {x.size} samples too short for any band between "
             f"{low_limit_hz:.6g} and {top:.6g} Hz"
         )
-    return best
+    return out
 
 
 def band_pass(
@@ -324,7 +363,7 @@ def squared_envelope(values: FloatArray) -> FloatArray:
 
 
 def envelope_order_spectrum(
-    angle_rad: FloatArray, envelope: FloatArray, *, n_per_rev: int
+    angle_rad: FloatArray, envelope: FloatArray, *, n_per_rev: int, detrend: bool = False
 ) -> tuple[FloatArray, FloatArray, int]:
     """Power spectrum of a squared envelope in shaft orders (resampled to uniform angle).
 
@@ -335,7 +374,11 @@ def envelope_order_spectrum(
     envelope : ndarray
         Squared envelope (:func:`squared_envelope`).
     n_per_rev : int
-        Angle samples per revolution (at least the envelope's time samples per rev). [-]
+        Angle samples per revolution (at least the envelope's time samples per rev; rounded
+        up to even). [-]
+    detrend : bool
+        Subtract the one-revolution moving mean first (removes level drift; attenuates the
+        orders below 1, e.g. the cage frequency, by ``1 - sinc(o)``).
 
     Returns
     -------
@@ -352,11 +395,19 @@ def envelope_order_spectrum(
     >>> m, float(o[np.argmax(p)])
     (20, 3.5)
     """
-    _, y = angle_resample(angle_rad, envelope, int(n_per_rev))
-    m = y.size // int(n_per_rev)
+    n = int(n_per_rev)
+    if n % 2:
+        n += 1
+    _, y = angle_resample(angle_rad, envelope, n)
+    if detrend and y.size > 3 * n:
+        # drift of the envelope level (a record that is not quite stationary) spreads a
+        # continuum over the low orders; the one-revolution moving mean removes it and leaves
+        # the whole orders >= 1 (its nulls) untouched
+        y = _detrended(y, n)
+    m = y.size // n
     if m < 1:
         return np.empty(0), np.empty(0), 0
-    y = y[: m * int(n_per_rev)]
+    y = y[: m * n]
     spec = np.fft.rfft(y - y.mean()) / y.size
     freq = np.asarray(np.fft.rfftfreq(y.size, 1.0 / n_per_rev), dtype=np.float64)
     return freq, np.asarray(np.abs(spec) ** 2, dtype=np.float64), m

@@ -160,6 +160,18 @@ def _defect_loads(
     return dec[["fx", "fy"]].to_numpy()
 
 
+def _nearest_to_bearing(modal: ModalSet, accel: list[tuple[str, str]]) -> list[str]:
+    """Accelerometer channels at the point nearest the near shaft bearing (all of them when the
+    set has no bearing point): the channels the vibration indicators read by default."""
+    brg = modal.role_point("bearing_near")
+    names = sorted({p for p, _ in accel})
+    if brg is None or not names:
+        return [f"accel_{p}_{a}_m_s2" for p, a in accel]
+    b = np.array(brg.position_m)
+    near = min(names, key=lambda n: float(np.linalg.norm(np.array(modal.point(n).position_m) - b)))
+    return [f"accel_{p}_{a}_m_s2" for p, a in accel if p == near]
+
+
 def vibro_response(
     run: Run,
     pump: ParameterSet | str | None = None,
@@ -266,6 +278,7 @@ def vibro_response(
             bands[c] = [lo, hi]
     measured = sn.measure(banded, specs, seed_)
     meta["vibro"] = {
+        "reference_channels": _nearest_to_bearing(ms, accel),
         "modal_set": ms.id,
         "modal_source": ms.source,
         "modal_frequencies_hz": ms.frequency_hz.tolist(),

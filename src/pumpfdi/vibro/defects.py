@@ -49,6 +49,8 @@ DEFECT_KINDS: Final = ("outer", "inner", "ball")
 #: Random slip of each passage, standard deviation as a fraction of its period (assumed: 1 %,
 #: within the 1-2 % of Randall & Antoni 2011 sec. 2.2).
 SLIP_FRACTION: Final = 0.01
+#: Relative scatter of the passage time between passages (assumed, see defect_force_n).
+PASSAGE_SPREAD: Final = 0.15
 
 
 @dataclass(frozen=True)
@@ -130,6 +132,10 @@ def defect_force_n(
     period = 1.0 / np.maximum(order * omega_ev / (2.0 * math.pi), 1e-9)
     t_ev = t_ev + SLIP_FRACTION * period * rng.standard_normal(n_ev)
     tau = defect.width_m / np.maximum(surface_speed * omega_ev, 1e-9)
+    # each passage lasts a little differently (contact width under its load, spall edges):
+    # +-15 % (assumed) also fills the spectral nulls a train of identical rectangles would
+    # have at multiples of 1 / tau
+    tau = tau * np.clip(1.0 + PASSAGE_SPREAD * rng.standard_normal(n_ev), 0.3, 2.0)
     # load zone: direction and strength of the radial load at each passage
     fx = np.interp(t_ev, t, radial_load_n[:, 0])
     fy = np.interp(t_ev, t, radial_load_n[:, 1])

@@ -2,7 +2,7 @@
 
 From the ``accel_{point}_{axis}_m_s2`` channels of a Run and its shaft angle (or speed, or a
 constant speed given for a measured file), per channel, over the longest one-direction stretch
-with ``|speed|`` above 20 % of its maximum, its first 10 % dropped as settling:
+with ``|speed|`` above 20 % of its maximum, its first 25 % dropped as settling:
 
 * level statistics: RMS, crest factor, kurtosis;
 * order analysis (shared :mod:`pumpfdi.analysis.orders`): time-synchronous average over
@@ -30,8 +30,10 @@ with +-4 modulation sidebands: shaft for the races, cage for the balls) of the d
 detected. Sidebands enter the energy share
 only. :data:`DETECTION_SIGNIFICANCE` is the detection threshold.
 
-Multi-channel Runs: each indicator is the maximum over the accelerometer channels (the worst
-channel; a defect shows most on the sensor nearest to it).
+Channels: a Run made by :func:`pumpfdi.vibro.add_vibration` names its reference channels (the
+accelerometer nearest the shaft bearing, ``meta["vibro"]["reference_channels"]``); otherwise all
+``accel_*`` channels are read. Over several channels each indicator is the maximum (the worst
+channel).
 """
 
 from __future__ import annotations
@@ -56,7 +58,7 @@ from pumpfdi.analysis.orders import (
 from pumpfdi.analysis.spectra import (
     band_pass,
     envelope_order_spectrum,
-    kurtogram_band,
+    kurtogram_bands,
     squared_envelope,
 )
 from pumpfdi.errors import ConfigError
@@ -67,11 +69,9 @@ FloatArray = npt.NDArray[np.float64]
 #: -log10 of the combined false-alarm probability above which a defect is reported (assumed:
 #: 1e-4, so that 4 defects x a few channels of a healthy machine rarely reach it).
 DETECTION_SIGNIFICANCE: Final = 4.0
-#: Cap of the reported significance (a probability below 1e-300 is not resolved).
-MAX_SIGNIFICANCE: Final = 300.0
 #: First part of the window dropped as settling (assumed: a simulated Run starts from an
 #: approximate state; the start-up transient would read as an impact).
-SETTLING_FRACTION: Final = 0.10
+SETTLING_FRACTION: Final = 0.25
 MOVING_FRACTION: Final = 0.20  # as signatures.indicators: |speed| above 20 % of max (assumed)
 SEARCH_FRACTION: Final = 0.02  # slip: lines searched within +-2 % (Randall & Antoni: 1-2 %)
 SEARCH_BINS: Final = 1.5
@@ -79,8 +79,14 @@ BACKGROUND_FRACTION: Final = 0.20
 #: Harmonics searched per defect (BSF: 4 to include 2 BSF and 4 BSF, where ball defects show).
 HARMONICS: Final = {"bpfo": 3, "bpfi": 3, "bsf": 4, "ftf": 3}
 DEFECTS: Final = ("bpfo", "bpfi", "bsf", "ftf")
-#: Lowest envelope band edge as a multiple of the highest defect line searched (assumed).
-BAND_FLOOR_FACTOR: Final = 3.0
+
+#: Lowest envelope band edge as a multiple of the highest defect line searched (assumed: the
+#: band starts above every line, so no line leaks into the envelope directly).
+BAND_FLOOR_FACTOR: Final = 1.0
+#: Below this spectral kurtosis no band is clearly impulsive (overlapping ringing of dense
+#: impacts, or none): the whole admissible band is demodulated instead (assumed; SK of
+#: Gaussian noise is 0 +- about 0.1 at the kurtogram's frame counts).
+SK_MIN: Final = 1.0
 
 
 _SPEED = "shaft_speed_rad_s|shaft_angle_rad"
@@ -101,7 +107,7 @@ def _spec(
 
 
 _WIN = (
-    "over the longest one-direction stretch with |speed| > 20 % of its maximum (first 10 % "
+    "over the longest one-direction stretch with |speed| > 20 % of its maximum (first 25 % "
     "dropped); max over accel_* channels"
 )
 _BEARING = ("bearing_outer_race", "bearing_inner_race", "bearing_ball")
@@ -139,6 +145,15 @@ INDICATOR_SPECS: Final = (
         (),
         _BEARING,
         f"kurtosis of the signal minus its time-synchronous average {_WIN}",
+        "001_5fed4d758220a839.txt 3.5 (SA); Randall & Antoni 2011 sec. 3.1",
+    ),
+    _spec(
+        "accel_residual_rms_m_s2",
+        "m/s2",
+        (),
+        _BEARING,
+        f"RMS of the signal minus its time-synchronous average (the non-synchronous part: "
+        f"bearing impacts, noise) {_WIN}",
         "001_5fed4d758220a839.txt 3.5 (SA); Randall & Antoni 2011 sec. 3.1",
     ),
     _spec(
@@ -228,6 +243,30 @@ def _window(t: FloatArray, theta: FloatArray) -> slice:
     return best
 
 
+#: Encoder-angle smoothing window, a fraction of a revolution (assumed: 1/8 turn, a local
+#: quadratic fit over it follows any realistic speed change).
+ANGLE_SMOOTH_REV: Final = 0.125
+
+
+def _smooth_angle(theta: FloatArray) -> FloatArray:
+    """Unwrapped shaft angle smoothed by a local quadratic fit (Savitzky-Golay) over 1/8 rev.
+
+    A quantised encoder angle (4096 counts: 1.5 mrad) is a staircase; resampling to angle on it
+    jitters every sample by up to one count, a phase noise that grows with frequency and
+    smears the kHz resonance bands of envelope analysis. Exact for constant acceleration.
+    """
+    from scipy.signal import savgol_filter
+
+    if theta.size < 16:
+        return theta
+    span = abs(float(theta[-1] - theta[0])) / (2 * math.pi)
+    n = int(ANGLE_SMOOTH_REV * theta.size / max(span, 1e-12)) | 1
+    n = min(max(n, 5), (theta.size - 1) | 1 if theta.size % 2 == 0 else theta.size)
+    if n > theta.size:
+        return theta
+    return np.asarray(savgol_filter(theta, n, 2))
+
+
 def _kurt(x: FloatArray) -> float:
     x = x - x.mean()
     v = float(np.mean(x * x))
@@ -237,7 +276,12 @@ def _kurt(x: FloatArray) -> float:
 def _line_stats(
     orders: FloatArray, power: FloatArray, centre: float
 ) -> tuple[float, float, int, float]:
-    """Peak over background, bins searched, window power and background mean of one line."""
+    """Peak over background, bins searched, window power and background mean of one line.
+
+    A peak that sits on a whole shaft order (within 1.5 bins) while the line's expected order
+    does not is the shaft's (the pump's own cyclostationarity modulates the residual at whole
+    orders), not the defect's: the line then reads as absent (NaN).
+    """
     res = float(orders[1] - orders[0])
     half = SEARCH_FRACTION * centre + SEARCH_BINS * res
     win = (orders >= centre - half) & (orders <= centre + half)
@@ -248,7 +292,12 @@ def _line_stats(
     bg = float(np.median(power[bg_mask])) / math.log(2.0)
     if not bg > 0:
         return math.nan, math.nan, 0, math.nan
-    peak = float(np.max(power[win]))
+    i_peak = int(np.flatnonzero(win)[np.argmax(power[win])])
+    at = float(orders[i_peak])
+    shaft_bins = SEARCH_BINS * res
+    if abs(at - round(at)) <= shaft_bins and abs(centre - round(centre)) > shaft_bins:
+        return math.nan, math.nan, 0, math.nan
+    peak = float(power[i_peak])
     return peak / bg, float(np.sum(power[win])), int(win.sum()), bg
 
 
@@ -309,8 +358,7 @@ def _defect_values(es: EnvelopeSpectrum, orders_meta: dict[str, float]) -> dict[
             if not math.isfinite(y):
                 continue
             energy += max(wsum - m * bg, 0.0)
-            p_line = -math.expm1(m * math.log1p(-math.exp(-y))) if y < 700 else 0.0
-            family[d].append((centre, math.log(max(p_line, 1e-300))))
+            family[d].append((centre, _log_p_line(y, m)))
             if any(abs(centre - h * orders_meta[d]) < 1e-9 for h in range(1, HARMONICS[d] + 1)):
                 stats[d].append(family[d][-1])
         out[f"env_{d}_energy"] = energy / total if total > 0 else math.nan
@@ -331,27 +379,87 @@ def _defect_values(es: EnvelopeSpectrum, orders_meta: dict[str, float]) -> dict[
     return out
 
 
+def _log_p_line(y: float, m: int) -> float:
+    """``ln(1 - (1 - e^-y)^m)``: false-alarm probability of a peak ``y`` times the background
+    mean among ``m`` exponential bins (first-order form for large ``y``, no underflow)."""
+    if y > 30.0:
+        return math.log(m) - y
+    return math.log(max(-math.expm1(m * math.log1p(-math.exp(-y))), 1e-300))
+
+
 def _fisher(lines: list[tuple[float, float]]) -> float:
-    """-log10 of Fisher's combined probability of the lines' log p (NaN for none)."""
+    """-log10 of Fisher's combined probability of the lines' ``ln p`` (NaN for none)."""
     from scipy.stats import chi2
 
     if not lines:
         return math.nan
     stat = -2.0 * sum(lp for _, lp in lines)
-    sf = float(chi2.logsf(stat, 2 * len(lines))) / math.log(10.0)
-    return min(max(-sf, 0.0), MAX_SIGNIFICANCE)
+    k = 2 * len(lines)
+    log_sf = float(chi2.logsf(stat, k))
+    if not log_sf > -600.0:  # asymptotic tail of chi2: no underflow for strong lines
+        log_sf = -0.5 * stat + (0.5 * k - 1.0) * math.log(0.5 * stat) - math.lgamma(0.5 * k)
+    return max(-log_sf / math.log(10.0), 0.0)
 
 
-def envelope_spectrum(
-    time_s: FloatArray,
-    angle_rad: FloatArray,
+def candidate_bands(
     residual: FloatArray,
+    sample_rate_hz: float,
     *,
     band_hz: tuple[float, float] | str = "sk",
     low_limit_hz: float = 0.0,
+    high_limit_hz: float | None = None,
     modal_frequencies_hz: Sequence[float] = (),
+) -> list[tuple[float, float]]:
+    """Demodulation bands to try: given, ``"sk"`` (the band of largest spectral kurtosis over the
+    kurtogram levels; the whole admissible band when no SK reaches :data:`SK_MIN`), or
+    ``"modal"`` (+-10 % around each natural frequency of the modal set inside the admissible
+    range; each is tried, with a Bonferroni penalty).
+
+    Parameters
+    ----------
+    residual : ndarray
+        Signal minus its TSA.
+    sample_rate_hz : float
+        Sample rate. [Hz]
+    band_hz : (low, high), "sk" or "modal"
+        Choice.
+    low_limit_hz : float
+        Lowest admissible band edge. [Hz]
+    high_limit_hz : float or None
+        Highest admissible band edge (default 0.45 fs; the sensor's upper band limit when
+        known: above it the SK of a rolled-off signal is noise). [Hz]
+    modal_frequencies_hz : sequence of float
+        Natural frequencies of the structure. [Hz]
+
+    Returns
+    -------
+    list of (low_hz, high_hz)
+        Bands. [Hz]
+    """
+    fs = float(sample_rate_hz)
+    if not isinstance(band_hz, str):
+        return [(float(band_hz[0]), float(band_hz[1]))]
+    if band_hz not in ("sk", "modal"):
+        raise ConfigError(f"band: {band_hz!r} is not 'sk', 'modal' or (low_hz, high_hz)")
+    top = 0.45 * fs if high_limit_hz is None else min(float(high_limit_hz), 0.45 * fs)
+    modal = [(0.9 * f, 1.1 * f) for f in modal_frequencies_hz
+             if low_limit_hz < 0.9 * f and 1.1 * f < top]  # fmt: skip
+    if band_hz == "modal":
+        if not modal:
+            raise ConfigError("band: no modal frequency inside the admissible band")
+        return modal
+    # the band of largest spectral kurtosis alone: trying every level's band (or the modal
+    # bands as well) and keeping the best raised false alarms on simulated healthy Runs, whose
+    # residual holds the slow modulation of the pump's harmonics by the circuit transients
+    bands = kurtogram_bands(residual, fs, low_limit_hz=low_limit_hz, high_limit_hz=top)
+    lo, hi, sk = max(bands, key=lambda b: b[2])
+    return [(lo, hi)] if sk >= SK_MIN else [(low_limit_hz, top)]
+
+
+def envelope_spectrum(
+    time_s: FloatArray, angle_rad: FloatArray, residual: FloatArray, band: tuple[float, float]
 ) -> EnvelopeSpectrum:
-    """Squared-envelope order spectrum of a residual signal.
+    """Squared-envelope order spectrum of a residual signal in one band.
 
     Parameters
     ----------
@@ -361,13 +469,8 @@ def envelope_spectrum(
         Continuous shaft angle. [rad]
     residual : ndarray
         Signal minus its TSA.
-    band_hz : (low, high), "sk" or "modal"
-        Demodulation band: given, where the spectral kurtosis peaks, or +-10 % around the
-        modal-set frequency of largest spectral-kurtosis... around the mode nearest the SK peak.
-    low_limit_hz : float
-        Lowest admissible band edge. [Hz]
-    modal_frequencies_hz : sequence of float
-        Natural frequencies for ``band_hz="modal"``. [Hz]
+    band : (low, high)
+        Demodulation band. [Hz]
 
     Returns
     -------
@@ -375,18 +478,7 @@ def envelope_spectrum(
         Orders, power, band, revolutions.
     """
     fs = float((time_s.size - 1) / (time_s[-1] - time_s[0]))
-    if isinstance(band_hz, str):
-        if band_hz not in ("sk", "modal"):
-            raise ConfigError(f"band: {band_hz!r} is not 'sk', 'modal' or (low_hz, high_hz)")
-        lo, hi, _ = kurtogram_band(residual, fs, low_limit_hz=low_limit_hz)
-        if band_hz == "modal":
-            fm = [f for f in modal_frequencies_hz if low_limit_hz < 0.9 * f < 1.1 * f < 0.45 * fs]
-            if not fm:
-                raise ConfigError("band: no modal frequency inside the admissible band")
-            f0 = min(fm, key=lambda f: abs(f - 0.5 * (lo + hi)))
-            lo, hi = 0.9 * f0, 1.1 * f0
-    else:
-        lo, hi = (float(band_hz[0]), float(band_hz[1]))
+    lo, hi = float(band[0]), float(band[1])
     env = squared_envelope(band_pass(residual, fs, lo, hi))
     span = abs(angle_rad[-1] - angle_rad[0]) / (2 * math.pi)
     n_rev = samples_per_rev(time_s.size / max(span, 1e-12), 1)
@@ -403,6 +495,7 @@ def channel_indicators(
     bearing_orders: dict[str, float] | None = None,
     band_hz: tuple[float, float] | str = "sk",
     modal_frequencies_hz: Sequence[float] = (),
+    high_limit_hz: float | None = None,
 ) -> tuple[dict[str, float], EnvelopeSpectrum | None]:
     """Vibration indicators of one acceleration record (the per-channel core).
 
@@ -419,9 +512,11 @@ def channel_indicators(
     bearing_orders : dict or None
         ``{"ftf", "bpfo", "bpfi", "bsf"}`` in shaft orders (``None``: no envelope indicators).
     band_hz : (low, high), "sk" or "modal"
-        Envelope band (see :func:`envelope_spectrum`).
+        Envelope bands (see :func:`candidate_bands`).
     modal_frequencies_hz : sequence of float
         Natural frequencies for ``band_hz="modal"``. [Hz]
+    high_limit_hz : float or None
+        Upper edge of the sensor's band (envelope bands stay below it). [Hz]
 
     Returns
     -------
@@ -453,14 +548,32 @@ def channel_indicators(
     p_tsa = float(np.var(tsa.waveform)) - float(np.var(resid)) / tsa.n_revolutions
     out["accel_sync_share"] = min(max(p_tsa / var, 0.0), 1.0) if var > 0 else math.nan
     out["accel_residual_kurtosis"] = _kurt(resid)
+    out["accel_residual_rms_m_s2"] = float(np.std(resid))
     if bearing_orders:
         span = abs(angle_rad[-1] - angle_rad[0])
         f_shaft = span / (2 * math.pi) / (time_s[-1] - time_s[0])
         highest = max(max(defect_lines(d, bearing_orders)) for d in DEFECTS)
         floor = BAND_FLOOR_FACTOR * highest * f_shaft
-        es = envelope_spectrum(time_s, angle_rad, resid, band_hz=band_hz, low_limit_hz=floor,
-                               modal_frequencies_hz=modal_frequencies_hz)  # fmt: skip
-        out.update(_defect_values(es, bearing_orders))
+        fs = float((time_s.size - 1) / (time_s[-1] - time_s[0]))
+        bands = candidate_bands(resid, fs, band_hz=band_hz, low_limit_hz=floor,
+                                high_limit_hz=high_limit_hz,
+                                modal_frequencies_hz=modal_frequencies_hz)  # fmt: skip
+        # every candidate band is demodulated; a defect's significance is its best band's,
+        # less log10 of the number of bands tried (Bonferroni: the false-alarm rate holds)
+        penalty = math.log10(len(bands))
+        best: dict[str, tuple[float, float]] = {d: (-math.inf, math.nan) for d in DEFECTS}
+        for i, band in enumerate(bands):
+            spec = envelope_spectrum(time_s, angle_rad, resid, band)
+            es = spec if i == 0 else es  # the largest-SK band, for plots
+            vals = _defect_values(spec, bearing_orders)
+            for d in DEFECTS:
+                sig = vals[f"env_{d}_sig"]
+                if math.isfinite(sig) and sig > best[d][0]:
+                    best[d] = (sig, vals[f"env_{d}_energy"])
+        for d in DEFECTS:
+            sig, energy = best[d]
+            out[f"env_{d}_sig"] = max(sig - penalty, 0.0) if math.isfinite(sig) else math.nan
+            out[f"env_{d}_energy"] = energy
     return out, es
 
 
@@ -497,7 +610,8 @@ def vibration_indicators(
     band_hz : (low, high), "sk" or "modal"
         Envelope band.
     channels : sequence of str or None
-        Accelerometer channels (default all ``accel_*``).
+        Accelerometer channels (default: ``run.meta["vibro"]["reference_channels"]``, the
+        accelerometer the chain placed nearest the shaft bearing, else all ``accel_*``).
 
     Returns
     -------
@@ -505,7 +619,13 @@ def vibration_indicators(
         Indicator name -> value (max over channels; NaN when not computable).
     """
     out = {n: math.nan for n in NAMES}
-    chans = list(channels) if channels is not None else accel_channels(run)
+    ref = (run.meta.get("vibro") or {}).get("reference_channels")
+    if channels is not None:
+        chans = list(channels)
+    elif ref and all(c in run.channels for c in ref):
+        chans = list(ref)  # the chain's accelerometer nearest the shaft bearing
+    else:
+        chans = accel_channels(run)
     t = run.time_s
     if not chans or t.size < 16:
         return out
@@ -517,20 +637,25 @@ def vibration_indicators(
     )
     if theta is None:
         return out
+    theta = _smooth_angle(theta)
     win = _window(t, theta)
     win = slice(win.start + int(SETTLING_FRACTION * (win.stop - win.start)), win.stop)
     if win.stop - win.start < 16:
         return out
     k = int(n_pistons if n_pistons is not None else run.meta.get("n_pistons", 7))
     orders = bearing_orders_of(run.meta)
-    modal_f = (run.meta.get("vibro") or {}).get("modal_frequencies_hz", ())
+    vib = run.meta.get("vibro") or {}
+    modal_f = vib.get("modal_frequencies_hz", ())
+    sensor_bands = (vib.get("sensors") or {}).get("bands_hz") or {}
     for c in chans:
         x = bridged(t, run[c])
         if x is None:
             continue
         vals, _ = channel_indicators(t[win], theta[win], x[win], n_pistons=k,
                                      bearing_orders=orders, band_hz=band_hz,
-                                     modal_frequencies_hz=modal_f)  # fmt: skip
+                                     modal_frequencies_hz=modal_f,
+                                     high_limit_hz=(sensor_bands.get(c) or [0, None])[1],
+                                     )  # fmt: skip
         for name, v in vals.items():
             if math.isfinite(v) and not (v <= out[name]):
                 out[name] = v

@@ -81,6 +81,13 @@ def add_parser(sub: Any) -> None:
     b.add_argument("--sample-rate-hz", type=float, help="output rate [Hz] (default 20000)")
     b.add_argument("--sensors", choices=("typical", "ideal"), help="sensor set")
     b.add_argument("--rtol", type=float, help="integrator relative tolerance")
+    b.add_argument(
+        "--vibration",
+        action="store_true",
+        default=None,
+        help="add housing vibration (pumpfdi vibro) to every case: vibration indicators and "
+        "bearing defects enter the library",
+    )
     b.add_argument("--batch-size", type=_int, help="cases per task (default 1 local, 4 Dask)")
     b.add_argument("--max-cases", type=_int, help="run at most N pending cases, then stop")
     b.add_argument("--keep-runs", action="store_true", help="also store the Runs' time series")
@@ -121,6 +128,7 @@ def _design(args: argparse.Namespace) -> Any:
         "sample_rate_hz": args.sample_rate_hz,
         "sensors": args.sensors,
         "rtol": args.rtol,
+        "vibration": args.vibration,
     }
     grid = {
         key: values

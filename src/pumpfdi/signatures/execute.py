@@ -122,6 +122,10 @@ def simulate_case(design: dict[str, Any], case: dict[str, Any]) -> tuple[dict[st
         faults=fault_records(faults),
         **kwargs,
     )
+    if design.get("vibration"):
+        from pumpfdi.vibro import add_vibration
+
+        run = add_vibration(run, pset, seed=int(case["seed"]) + 1)
     run = apply_sensor_faults(run, faults)
     table = indicators(
         run,

@@ -75,6 +75,7 @@ _SWEEP_KEYS: Final = {
     "sample_rate_hz",
     "sensors",
     "rtol",
+    "vibration",
 }
 
 
@@ -108,6 +109,9 @@ class SweepDesign:
         Integrator relative tolerance. [-]
     faults_dir : str or None
         Fault-definition folder; ``None`` is the shipped ``faults/``.
+    vibration : bool
+        Add the vibroacoustic chain (``pumpfdi.vibro.add_vibration``) to every Run, so that
+        the vibration indicators (and the bearing-defect faults) enter the library.
     """
 
     pump: str = "eha-mbd7"
@@ -122,6 +126,7 @@ class SweepDesign:
     sensors: str = "typical"
     rtol: float = 1e-4
     faults_dir: str | None = None
+    vibration: bool = False
 
     def __post_init__(self) -> None:
         for name in ("severities", "pair_severities"):
@@ -275,7 +280,7 @@ def load_design(path: str | Path, **overrides: Any) -> SweepDesign:
                 kw[key] = seed_list(value, f"{p}: sweep.seeds")
             elif key in ("sample_rate_hz", "rtol"):
                 kw[key] = float(value)
-            elif key == "pairs":
+            elif key in ("pairs", "vibration"):
                 kw[key] = bool(value)
             else:
                 kw[key] = str(value)
@@ -433,7 +438,8 @@ def case_key(
         "condition": dict(sorted(case.condition.items())),
         "seed": case.seed,
         "profile": {k: v for k, v in profile.items() if k != "source"},
-        "settings": [design.sample_rate_hz, design.sensors, design.rtol],
+        "settings": [design.sample_rate_hz, design.sensors, design.rtol]
+        + (["vibration"] if design.vibration else []),
         "code": code_version(),
     }
     text = json.dumps(payload, sort_keys=True, default=str, separators=(",", ":"))

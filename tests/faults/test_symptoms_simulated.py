@@ -1,6 +1,7 @@
 """Integration: every shipped fault moves the indicators it claims, monotonically, in the
 simulated ``preflight`` profile (003_d91e7a90c08e2f43.txt 1.2: diagnose in well-known,
-repeatable pre-flight conditions).
+repeatable pre-flight conditions); the bearing defects, whose symptoms are vibration
+indicators, at a steady test point with the vibroacoustic chain.
 
 Common random numbers: the same sensor-noise seed at every severity, so that the comparison
 sees the fault and not the noise (at severity steps of 0.25 some effects, e.g. the accumulator
@@ -15,6 +16,12 @@ import numpy as np
 import pytest
 
 SEVERITIES = (0.0, 0.5, 1.0)
+
+
+def _steady(spec: Any) -> bool:
+    """A fault whose symptoms are vibration indicators (simulated at a steady test point, not
+    on the pre-flight cycle the isolation checks below compare)."""
+    return any(n.startswith(("accel_", "env_")) for n in spec.symptoms)
 
 
 @pytest.fixture(scope="module")
@@ -33,16 +40,19 @@ def table() -> dict[str, list[Any]]:
     nominal = None
     for fid, spec in load_faults().items():
         rows = []
-        vib = any(n.startswith(("accel_", "env_")) for n in spec.symptoms)
+        vib = _steady(spec)
         for s in SEVERITIES:
             if s == 0.0 and nominal is not None and not vib:
                 rows.append(nominal)
                 continue
             faults = [(spec, s)]
+            # bearing defects are diagnosed at a steady test point (envelope analysis needs a
+            # steady speed and a sample rate above the housing modes: 50 kHz, 0.2 s at the
+            # constant profile's 10366 rpm); every other fault on the 003 1.2 pre-flight cycle
             run = simulate(
                 apply_fault(pump, spec, s),
-                "preflight",
-                sample_rate_hz=20_000.0,
+                "constant" if vib else "preflight",
+                sample_rate_hz=50_000.0 if vib else 20_000.0,
                 seed=1,
                 faults=fault_records(faults),
             )
@@ -83,8 +93,8 @@ def test_asymmetry_isolates_single_piston_wear(table) -> None:
     for name in ("p_a_order_asym", "q_drain_order_asym"):
         single = table["piston_bore_wear"][1][-1][name]
         assert single > 0.5, name  # measured 0.99 and 0.94
-        for fid, (_, rows) in table.items():
-            if fid != "piston_bore_wear":
+        for fid, (spec, rows) in table.items():
+            if fid != "piston_bore_wear" and not _steady(spec):
                 assert rows[-1][name] < 0.05 * single, (fid, name)  # measured < 0.002
 
 
@@ -94,6 +104,6 @@ def test_sensor_bias_is_isolated_from_pump_faults(table) -> None:
     # moves it by more than the 0.1 bar resolution class of the typical sensors
     bias = table["pressure_sensor_bias"][1][-1]["p_ab_still_offset_pa"]
     assert bias == pytest.approx(5e5, abs=0.1e5)
-    for fid, (_, rows) in table.items():
-        if fid != "pressure_sensor_bias":
+    for fid, (spec, rows) in table.items():
+        if fid != "pressure_sensor_bias" and not _steady(spec):
             assert abs(rows[-1]["p_ab_still_offset_pa"]) < 0.1e5, fid

@@ -403,10 +403,7 @@ class Bearings(BaseModel):
         "Axial distance from the nearer bearing to the plane where the piston forces act "
         "on the shaft (overhung load). [m]"
     )
-    # vibroacoustic chain (pumpfdi.vibro): bearing designation and localised defects
-    designation: Annotated[str, Field(pattern=r"^[A-Za-z0-9 -]{1,32}$")] | None = _opt(
-        "Catalogue designation of the shaft bearings (pumpfdi.vibro.bearings), e.g. '6207'."
-    )
+    # vibroacoustic chain (pumpfdi.vibro): localised defects of the near shaft bearing
     outer_race_defect_m: Annotated[float, Interval(0.0, 0.02)] | None = _opt(
         "Circumferential width of a localised outer-race defect of the near bearing "
         "(omitted = none; a fault knob). [m]"

@@ -96,18 +96,17 @@ def _pump_of(run: Run, pump: ParameterSet | str | None) -> ParameterSet:
 
 
 def pump_bearing(pump: ParameterSet) -> BearingGeometry:
-    """The shaft bearing of a parameter set: its designation, or the catalogue entry with its
-    bore and outer diameter (one-line error when neither identifies one)."""
+    """The shaft bearing of a parameter set: the catalogue entry with its bore and outer
+    diameter (one-line error when none matches)."""
     b = pump.bearings
-    if b.designation:
-        return bearing(b.designation)
     for key in catalogue():
         g = bearing(key)
         if abs(g.bore_m - b.bore_m) < 1e-4 and abs(g.outer_diameter_m - b.outer_diameter_m) < 1e-4:
             return g
     raise ConfigError(
-        f"{pump.id}: bearings.designation unset and no catalogue bearing is "
-        f"{b.bore_m * 1e3:g} x {b.outer_diameter_m * 1e3:g} mm: set bearings.designation"
+        f"{pump.id}: no catalogue bearing is {b.bore_m * 1e3:g} x "
+        f"{b.outer_diameter_m * 1e3:g} mm (bearings.bore_m, outer_diameter_m): use a catalogue "
+        "size or add the bearing to pumpfdi/vibro/data/bearings.toml"
     )
 
 

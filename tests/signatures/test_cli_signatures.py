@@ -83,8 +83,8 @@ def test_bad_input_is_one_line(argv, message, capsys, tmp_path: Path, monkeypatc
 def test_show_finds_the_shipped_library_by_name(capsys, tmp_path: Path, monkeypatch) -> None:
     monkeypatch.chdir(tmp_path)  # not through the working directory (STYLE.md 1)
     assert main(["signatures", "show", "eha-mbd7"]) == 0
-    # signatures/eha-mbd7.toml: 2 conditions x 3 seeds x (1 + 8 faults x 3 severities)
-    assert "150 of 150 cases done" in capsys.readouterr().out
+    # signatures/eha-mbd7.toml: 2 conditions x 3 seeds x (1 + 11 faults x 3 severities)
+    assert "204 of 204 cases done" in capsys.readouterr().out
 
 
 def test_bad_option_value_is_one_line(capsys) -> None:

@@ -106,7 +106,7 @@ def test_shipped_library_isolates_the_sensor_fault_from_pump_faults(shipped) -> 
     r = rank(shipped.table)
     pump_faults = [f for f in r.isolability.index if f != "pressure_sensor_bias"]
     assert (
-        len(pump_faults) == 7 and r.isolability.loc["pressure_sensor_bias", "pressure_sensor_bias"]
+        len(pump_faults) == 10 and r.isolability.loc["pressure_sensor_bias", "pressure_sensor_bias"]
     )
     assert r.isolability.loc["pressure_sensor_bias", pump_faults].all()
     # the still-pump p_a - p_b offset moves for the biased sensor and stays put for every pump

@@ -491,7 +491,7 @@ def indicators(
     >>> row = indicators(r).iloc[0]
     >>> round(row["p_acc_mean_pa"]), round(row["p_acc_change_pa"])
     (3050000, 100000)
-    >>> row["unavailable"].split(",")[:2]
+    >>> [n for n in row["unavailable"].split(",") if n.startswith("breakaway")]
     ['breakaway_friction_torque_n_m', 'breakaway_torque_n_m']
     """
     k = int(n_pistons if n_pistons is not None else run.meta.get("n_pistons", DEFAULT_N_PISTONS))

@@ -333,7 +333,7 @@ def _load(source: str | PathLike[str]) -> ModalSet:
     Examples
     --------
     >>> m = _load("swash-9-71cc")
-    >>> [round(f, 1) for f in m.frequency_hz]
+    >>> m.frequency_hz.tolist()
     [960.6, 1034.2, 1747.4, 2098.4, 2910.2]
     """
     text_src = str(source)

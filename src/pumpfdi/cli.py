@@ -38,7 +38,7 @@ from pumpfdi.parallel import Terminated, interrupt_on_signals
 _DISK_ERRNOS = frozenset({errno.ENOSPC, errno.EDQUOT, errno.EFBIG})
 
 #: Subcommand modules, in the order ``--help`` lists them.
-COMMANDS: tuple[str, ...] = ("params", "replay", "convert", "simulate", "signatures")
+COMMANDS: tuple[str, ...] = ("params", "replay", "convert", "simulate", "signatures", "vibro")
 
 
 def _command_modules() -> list[ModuleType]:

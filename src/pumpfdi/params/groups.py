@@ -403,6 +403,17 @@ class Bearings(BaseModel):
         "Axial distance from the nearer bearing to the plane where the piston forces act "
         "on the shaft (overhung load). [m]"
     )
+    # vibroacoustic chain (pumpfdi.vibro): localised defects of the near shaft bearing
+    outer_race_defect_m: Annotated[float, Interval(0.0, 0.02)] | None = _opt(
+        "Circumferential width of a localised outer-race defect of the near bearing "
+        "(omitted = none; a fault knob). [m]"
+    )
+    inner_race_defect_m: Annotated[float, Interval(0.0, 0.02)] | None = _opt(
+        "Width of a localised inner-race defect of the near bearing (a fault knob). [m]"
+    )
+    ball_defect_m: Annotated[float, Interval(0.0, 0.02)] | None = _opt(
+        "Width of a localised defect on one ball of the near bearing (a fault knob). [m]"
+    )
 
     @model_validator(mode="after")
     def _check(self) -> Bearings:

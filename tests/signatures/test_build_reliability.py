@@ -274,17 +274,21 @@ def test_a_design_too_large_to_enumerate_is_refused_at_once(tmp_path):
 
     with pytest.raises(ConfigError, match=r"--seeds: 1000000000 seeds is more than 100000"):
         seed_list(1_000_000_000, "--seeds")
-    # defaults: 1 nominal + 8 shipped faults x 2 severities + 28 pairs x 1 = 45 cases per seed
+    from pumpfdi.faults import load_faults
+
+    # defaults: 1 nominal + F shipped faults x 2 severities + F (F - 1) / 2 pairs x 1 per seed
+    n_faults = len(load_faults())
+    per_seed = 1 + 2 * n_faults + n_faults * (n_faults - 1) // 2
     big = SweepDesign(seeds=tuple(range(30_000)), pairs=True)
     t0 = time.monotonic()
-    with pytest.raises(ConfigError, match=r"the design has 1350000 cases .* more than 200000"):
+    with pytest.raises(
+        ConfigError, match=rf"the design has {30_000 * per_seed} cases .* than 200000"
+    ):
         build_library(big, tmp_path / "lib", progress=False)
     assert time.monotonic() - t0 < 10.0 and not (tmp_path / "lib").exists()
     # the count it quotes is the number of cases the design enumerates
     small = replace(big, seeds=(0, 1))
-    from pumpfdi.faults import load_faults
-
-    assert len(cases(small, list(load_faults()))) == 2 * 45
+    assert len(cases(small, list(load_faults()))) == 2 * per_seed
 
 
 def test_a_file_system_without_locks_builds_with_a_warning(design, tmp_path, monkeypatch, caplog):

@@ -31,6 +31,8 @@ _LAZY: dict[str, str] = {
     "load_faults": "pumpfdi.faults",
     "build_library": "pumpfdi.signatures.build",
     "open_library": "pumpfdi.signatures.library",
+    "diagnose": "pumpfdi.diagnosis",
+    "Diagnosis": "pumpfdi.diagnosis",
 }
 
 __all__ = [

@@ -85,6 +85,16 @@ def add_parser(sub: Any) -> None:
     b.add_argument("--max-cases", type=_int, help="run at most N pending cases, then stop")
     b.add_argument("--keep-runs", action="store_true", help="also store the Runs' time series")
     b.add_argument("--quiet", action="store_true", help="no progress bar or summary")
+    b.add_argument(
+        "--from-runs",
+        type=Path,
+        metavar="DIR",
+        help="add labelled measured runs/logs of DIR to --out (an existing library, e.g. a "
+        "copy of a simulated one, or a new one) instead of simulating",
+    )
+    b.add_argument("--labels", type=Path, help="labels CSV of --from-runs (file,fault_1,...)")
+    b.add_argument("--map", dest="map", help="channel map of the --from-runs logs")
+    b.add_argument("--dbc", help="CAN database of the --from-runs CAN logs")
     b.set_defaults(handler=run_build)
     _one_line_errors(b, "signatures build")
     s = verbs.add_parser("show", help="what a library holds", description="Summarise a library.")
@@ -154,9 +164,15 @@ def _library_path(text: str) -> Path:
 
 def run_build(args: argparse.Namespace) -> int:
     """Execute ``pumpfdi signatures build``."""
+    from pumpfdi.diagnosis.features import feature_blocks
     from pumpfdi.signatures.build import build_library
 
     design = _design(args)
+    blocks = feature_blocks()
+    if args.from_runs is not None:
+        return _build_from_runs(args, design, blocks)
+    if args.labels is not None:
+        raise ConfigError("--labels: only with --from-runs DIR")
     report = build_library(
         design,
         args.out,
@@ -166,6 +182,7 @@ def run_build(args: argparse.Namespace) -> int:
         keep_runs=args.keep_runs,
         max_cases=args.max_cases,
         progress=not args.quiet,
+        feature_hooks={name: blocks[name] for name in design.features if name in blocks},
     )
     if not args.quiet:
         state = "complete" if report.complete else "incomplete (run again to resume)"
@@ -173,6 +190,36 @@ def run_build(args: argparse.Namespace) -> int:
             f"{report.path}: {report.n_cases} cases, {report.skipped} already done, "
             f"{report.ran} run ({report.failed} failed) in {report.wall_s:.1f} s; {state}"
         )
+    return 0
+
+
+def _build_from_runs(args: argparse.Namespace, design: Any, blocks: dict[str, Any]) -> int:
+    from pumpfdi.commands.diagnose import load_input
+    from pumpfdi.signatures.measured import add_measured_runs
+
+    if args.labels is None:
+        raise ConfigError("--from-runs: needs --labels CSV (file,fault_1,severity_1,...)")
+
+    def load(path: Path) -> Any:
+        return load_input(str(path), args.map, args.dbc)
+
+    if not design.features:  # a new library gets every feature block of the diagnosis layer
+        from dataclasses import replace
+
+        design = replace(design, features=tuple(blocks))
+    res = add_measured_runs(
+        args.from_runs,
+        args.labels,
+        args.out,
+        load,
+        design=design,
+        feature_hooks={name: blocks[name] for name in design.features if name in blocks},
+    )
+    if not args.quiet:
+        print(f"{args.out}: {res['added']} measured runs added, {res['skipped']} already there, "
+              f"{len(res['failed'])} failed")  # fmt: skip
+        for f in res["failed"]:
+            print(f"  failed {f['file']}: {f['error']}")
     return 0
 
 

@@ -10,11 +10,12 @@ the manifest (``003_d91e7a90c08e2f43.txt`` 1.2: the offline library of fault sig
 
 from __future__ import annotations
 
+import json
 import logging
 import math
 import os
 import time
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from dataclasses import asdict, dataclass
 from datetime import UTC, datetime
 from pathlib import Path
@@ -39,6 +40,29 @@ from pumpfdi.signatures.sweep import (
 log = logging.getLogger(__name__)
 #: Fault-spec fields that change results (text fields such as the description do not).
 _DEFINITION_FIELDS: Final = ("id", "kind", "scope", "drifts")
+#: A per-case feature hook: ``hook(run, pump) -> {column: value}`` (module-level, picklable).
+FeatureHook = Callable[[Any, Any], Mapping[str, float]]
+
+
+def hook_version(hook: FeatureHook) -> str:
+    """The version of a feature hook that enters case keys: its ``version`` attribute (or
+    ``module:qualname`` when it has none)."""
+    name = f"{getattr(hook, '__module__', '?')}:{getattr(hook, '__qualname__', repr(hook))}"
+    return str(getattr(hook, "version", name))
+
+
+def _hooks(
+    design: SweepDesign, feature_hooks: Mapping[str, FeatureHook] | None
+) -> tuple[tuple[str, FeatureHook], ...]:
+    hooks = dict(feature_hooks or {})
+    for name in design.features:
+        if name not in hooks:
+            raise ConfigError(
+                f"sweep.features: block {name!r} needs its feature hook (given: "
+                f"{', '.join(hooks) or 'none'}); build this design with `pumpfdi signatures "
+                "build`, which supplies the diagnosis layer's hooks"
+            )
+    return tuple((name, hooks[name]) for name in design.features)
 
 
 @dataclass(frozen=True)
@@ -91,13 +115,17 @@ def fault_definition(spec: Any) -> dict[str, Any]:
     return out
 
 
-def keyed_cases(design: SweepDesign) -> list[tuple[str, Case, str]]:
+def keyed_cases(
+    design: SweepDesign, feature_hooks: Mapping[str, FeatureHook] | None = None
+) -> list[tuple[str, Case, str]]:
     """Every case of a design with its key and its drifted parameter-set hash.
 
     Parameters
     ----------
     design : SweepDesign
         The sweep.
+    feature_hooks : mapping or None
+        Hooks of the design's feature blocks (their versions enter the keys).
 
     Returns
     -------
@@ -108,26 +136,35 @@ def keyed_cases(design: SweepDesign) -> list[tuple[str, Case, str]]:
 
     pump, profile, specs = load_inputs(design.to_dict())
     prof = profile.describe()
-    hashes: dict[tuple[tuple[str, float], ...], str] = {}
+    versions = {name: hook_version(h) for name, h in _hooks(design, feature_hooks)}
+    hashes: dict[Any, str] = {}
     out = []
     for case in cases(design, list(specs)):
-        if case.faults not in hashes:
+        hk = (case.faults, case.scopes)
+        scoped = {f: scoped_spec(specs[f], case.scope_of(f)) for f, _ in case.faults}
+        if hk not in hashes:
             try:
-                faulted = apply_faults(pump, [FaultInstance(specs[f], s) for f, s in case.faults])
-                hashes[case.faults] = faulted.params_hash
+                faulted = apply_faults(pump, [FaultInstance(scoped[f], s) for f, s in case.faults])
+                hashes[hk] = faulted.params_hash
             except Exception as exc:  # the case will fail in its worker and be recorded
-                hashes[case.faults] = f"error: {type(exc).__name__}"
-        defs = [fault_definition(specs[f]) for f, _ in case.faults]
+                hashes[hk] = f"error: {type(exc).__name__}"
+        defs = [fault_definition(scoped[f]) for f, _ in case.faults]
         key = case_key(
             case,
             params_hash=pump.params_hash,
-            faulted_params_hash=hashes[case.faults],
+            faulted_params_hash=hashes[hk],
             fault_definitions=defs,
             profile=prof,
             design=design,
+            features=versions,
         )
-        out.append((key, case, hashes[case.faults]))
+        out.append((key, case, hashes[hk]))
     return out
+
+
+def scoped_spec(spec: Any, scope: Mapping[str, int | str]) -> Any:
+    """``spec`` with a case's scope applied (unchanged when the case sets none)."""
+    return spec.with_scope(**scope) if scope else spec
 
 
 def _case_payload(key: str, case: Case) -> dict[str, Any]:
@@ -137,7 +174,13 @@ def _case_payload(key: str, case: Case) -> dict[str, Any]:
         "condition": dict(case.condition),
         "condition_id": case.condition_id,
         "seed": case.seed,
+        "scopes": {f: dict(v) for f, v in case.scopes},
     }
+
+
+def _scope_text(case: Mapping[str, Any], fault: str) -> str:
+    scope = case.get("scopes", {}).get(fault)
+    return json.dumps(scope, sort_keys=True) if scope else ""
 
 
 def _row(res: CaseResult) -> dict[str, Any]:
@@ -150,6 +193,9 @@ def _row(res: CaseResult) -> dict[str, Any]:
         "severity_1": float(faults[0][1]) if faults else 0.0,
         "fault_2": faults[1][0] if len(faults) > 1 else "",
         "severity_2": float(faults[1][1]) if len(faults) > 1 else math.nan,
+        "scope_1": _scope_text(case, faults[0][0]) if faults else "",
+        "scope_2": _scope_text(case, faults[1][0]) if len(faults) > 1 else "",
+        "source": "simulated",
         "condition_id": case["condition_id"],
         "seed": int(case["seed"]),
     }
@@ -173,7 +219,11 @@ def _failure(res: CaseResult) -> dict[str, Any]:
 
 
 def _batches(
-    pending: list[tuple[str, Case, str]], design: SweepDesign, size: int, keep_runs: bool
+    pending: list[tuple[str, Case, str]],
+    design: SweepDesign,
+    size: int,
+    keep_runs: bool,
+    hooks: tuple[tuple[str, FeatureHook], ...] = (),
 ) -> list[Batch]:
     by_mode: dict[str, list[dict[str, Any]]] = {}
     for key, case, _ in pending:
@@ -181,7 +231,9 @@ def _batches(
     d = design.to_dict()
     out: list[Batch] = []
     for items in by_mode.values():
-        out.extend(Batch(d, items[i : i + size], keep_runs) for i in range(0, len(items), size))
+        out.extend(
+            Batch(d, items[i : i + size], keep_runs, hooks) for i in range(0, len(items), size)
+        )
     return out
 
 
@@ -205,6 +257,7 @@ def build_library(
     keep_runs: bool = False,
     max_cases: int | None = None,
     progress: bool = True,
+    feature_hooks: Mapping[str, FeatureHook] | None = None,
 ) -> BuildReport:
     """Run a sweep into a library folder, skipping cases already there.
 
@@ -227,6 +280,9 @@ def build_library(
         Run at most this many of the pending cases (then stop, resumable). [-]
     progress : bool
         Show a tqdm progress bar with ETA.
+    feature_hooks : mapping or None
+        Name -> ``hook(run, pump) -> {column: value}`` for the design's ``features`` blocks
+        (module-level functions, so they pickle to the workers); their columns join each row.
 
     Returns
     -------
@@ -251,7 +307,8 @@ def build_library(
         raise ConfigError(f"--workers: must be >= 1, got {workers}")
     if max_cases is not None and max_cases < 0:
         raise ConfigError(f"--max-cases: must be >= 0, got {max_cases}")
-    keyed = keyed_cases(design)
+    hooks = _hooks(design, feature_hooks)
+    keyed = keyed_cases(design, feature_hooks)
     path.mkdir(parents=True, exist_ok=True)
     done = lib_io.done_keys(path)
     pending = [kc for kc in keyed if kc[0] not in done]
@@ -259,7 +316,7 @@ def build_library(
     if max_cases is not None:
         pending = pending[:max_cases]
     old = lib_io.read_manifest(path) if (path / lib_io.MANIFEST).is_file() else {}
-    manifest = _manifest(design, len(keyed), str(old.get("created_utc", _now())))
+    manifest = _manifest(design, len(keyed), str(old.get("created_utc", _now())), hooks)
     if done and old.get("sources_sha256") not in (None, manifest["sources_sha256"]):
         log.warning(
             "%s: made by other model/indicator sources (%s, now %s) under the same version "
@@ -274,7 +331,7 @@ def build_library(
     bar = _Bar(total=len(pending), desc="signatures", unit="case", disable=not progress)
     try:
         for results in execute(
-            _batches(pending, design, size, keep_runs), workers=workers, scheduler=scheduler
+            _batches(pending, design, size, keep_runs, hooks), workers=workers, scheduler=scheduler
         ):
             ok = [r for r in results if r.error is None]
             bad = [r for r in results if r.error is not None]
@@ -300,7 +357,7 @@ def build_library(
         open_failures = [failures[k] for k in missing if k in failures]
         accounted = len(missing) == len(open_failures)
         if status == "done" and accounted:
-            stale = lib_io.compact(path, [k for k, _, _ in keyed])
+            stale = lib_io.compact(path, [k for k, _, _ in keyed], keep_measured=True)
             status = "complete" if not missing else "complete with failures"
         else:
             stale = 0
@@ -325,7 +382,12 @@ def build_library(
     return BuildReport(path, len(keyed), skipped, ran, failed, not missing, wall)
 
 
-def _manifest(design: SweepDesign, n_cases: int, created: str) -> dict[str, Any]:
+def _manifest(
+    design: SweepDesign,
+    n_cases: int,
+    created: str,
+    hooks: tuple[tuple[str, FeatureHook], ...] = (),
+) -> dict[str, Any]:
     from pumpfdi.signatures.registry import indicator_definitions
 
     pump, profile, specs = load_inputs(design.to_dict())
@@ -345,5 +407,6 @@ def _manifest(design: SweepDesign, n_cases: int, created: str) -> dict[str, Any]
         "n_cases": n_cases,
         "fault_definitions": {f: specs[f].definition() for f in used},
         "indicator_definitions": indicator_definitions(),
+        "features": {name: hook_version(h) for name, h in hooks},
         "created_utc": created,
     }

@@ -39,11 +39,14 @@ class Batch:
         ``{"key", "faults", "condition", "condition_id", "seed"}`` per case.
     keep_runs : bool
         Return each Run's time series too.
+    features : tuple of (str, callable)
+        Feature hooks ``hook(run, pump) -> {column: value}`` whose columns join each row.
     """
 
     design: dict[str, Any]
     cases: list[dict[str, Any]]
     keep_runs: bool = False
+    features: tuple[tuple[str, Any], ...] = ()
 
 
 @dataclass
@@ -107,7 +110,13 @@ def simulate_case(design: dict[str, Any], case: dict[str, Any]) -> tuple[dict[st
     from pumpfdi.signatures.sweep import CONDITION_KEYS, scaled_profile
 
     pump, profile, specs = load_inputs(design)
-    faults = [FaultInstance(specs[fid], float(sev)) for fid, sev in case["faults"]]
+    scopes = case.get("scopes") or {}
+    faults = [
+        FaultInstance(
+            specs[fid].with_scope(**scopes[fid]) if fid in scopes else specs[fid], float(sev)
+        )
+        for fid, sev in case["faults"]
+    ]
     pset = apply_faults(pump, faults)
     cond = dict(case["condition"])
     prof = scaled_profile(profile, float(cond.pop("speed_scale", 1.0)))
@@ -152,6 +161,8 @@ def run_batch(batch: Batch) -> list[CaseResult]:
         t0 = time.perf_counter()
         try:
             values, run = simulate_case(batch.design, case)
+            for _, hook in batch.features:  # extra per-case features (e.g. the diagnosis layer's)
+                values.update(hook(run, load_inputs(batch.design)[0]))
         except Exception as exc:  # a failed case is data: recorded, the sweep goes on
             res = CaseResult(case["key"], error=one_line(exc), case=case)
         else:

@@ -123,6 +123,14 @@ def read_table(lib: Path) -> pd.DataFrame:
     try:
         dataset = ds.dataset([str(f) for f in files], format="parquet", partitioning="hive",
                              partition_base_dir=str(folder))  # fmt: skip
+        # parts may hold different columns (measured rows, feature blocks): read their union,
+        # not the first file's schema (which would drop the other parts' extra columns)
+        import pyarrow as pa
+
+        schema = pa.unify_schemas([f.physical_schema for f in dataset.get_fragments()])
+        schema = pa.unify_schemas([schema, dataset.partitioning.schema])
+        dataset = ds.dataset([str(f) for f in files], format="parquet", partitioning="hive",
+                             partition_base_dir=str(folder), schema=schema)  # fmt: skip
         df = dataset.to_table().to_pandas()
     except (OSError, ValueError) as exc:  # pyarrow raises ArrowInvalid (a ValueError)
         raise InputError(f"{folder}: cannot read the signature dataset ({exc})") from exc
@@ -158,10 +166,12 @@ def read_failures(lib: Path) -> dict[str, dict[str, Any]]:
     return out
 
 
-def compact(lib: Path, keys_in_order: Sequence[str]) -> int:
+def compact(lib: Path, keys_in_order: Sequence[str], keep_measured: bool = False) -> int:
     """Rewrite the dataset as one file per fault mode, rows in design order.
 
-    Rows whose key is not in ``keys_in_order`` (left by an earlier design) are dropped.
+    Rows whose key is not in ``keys_in_order`` (left by an earlier design) are dropped, except
+    with ``keep_measured`` the rows of labelled measured runs (``source == "measured"``,
+    :mod:`pumpfdi.signatures.measured`), which follow the simulated ones.
 
     Parameters
     ----------
@@ -169,6 +179,8 @@ def compact(lib: Path, keys_in_order: Sequence[str]) -> int:
         Library folder.
     keys_in_order : sequence of str
         The design's case keys, in case order.
+    keep_measured : bool
+        Keep the measured rows (they belong to no design).
 
     Returns
     -------
@@ -177,6 +189,9 @@ def compact(lib: Path, keys_in_order: Sequence[str]) -> int:
     """
     df = read_table(lib)
     order = {k: i for i, k in enumerate(keys_in_order)}
+    if keep_measured and "source" in df:
+        measured = df.loc[df["source"] == "measured", "case_key"]
+        order.update({k: len(order) + i for i, k in enumerate(sorted(measured))})
     keep = df["case_key"].isin(order)
     stale = int((~keep).sum())
     df = df[keep].copy()

@@ -19,6 +19,8 @@ A design is a TOML file (or the CLI options that build one)::
     pairs = false                  # also every pair of two different faults
     pair_severities = [1.0]        # [-], both faults of a pair at the same severity
     seeds = 3                      # noise seeds 0..2 (or a list of seeds)
+    nominal_seeds = 10             # seeds of the healthy cases (default: the same as seeds)
+    features = ["diagnosis"]       # per-case feature blocks computed by hooks (see below)
     sample_rate_hz = 20000.0
     sensors = "typical"            # typical | ideal
     rtol = 1e-4
@@ -28,6 +30,18 @@ A design is a TOML file (or the CLI options that build one)::
     temp_degc = [40.0]             # fluid temperature
     orifice_area_mm2 = [1.5]       # load orifice (sets the pressure of orifice profiles)
     p_a_bar = [153.0]              # port A pressure of ports-load profiles
+
+    [scopes]                       # optional: scope variants of a fault, rotated over cases
+    piston_bore_wear = [{piston = 0}, {piston = 3}]
+
+``nominal_seeds`` gives the healthy pump more noise seeds than the faults (a false-alarm
+threshold needs many healthy runs). ``[scopes]`` lists scope variants of a fault (which piston
+wears, which valve leaks); case ``j`` of that fault within a condition (counting seeds and
+severities) takes variant ``(condition index + j) % n``, so every variant meets every severity
+across the conditions. ``features`` names per-case feature blocks: functions of the Run and the
+healthy ParameterSet returning ``{column: value}``, passed to :func:`.build.build_library` as
+``feature_hooks`` by a higher layer (the diagnosis layer adds its condition estimates and EKF
+health estimates this way; signatures never imports it).
 
 Condition keys take an SI suffix or an edge unit converted through :mod:`pumpfdi.units`; a case
 stores them in SI. The content address (:func:`case_key`) is a SHA-256 of the parameter hashes
@@ -75,6 +89,8 @@ _SWEEP_KEYS: Final = {
     "sample_rate_hz",
     "sensors",
     "rtol",
+    "nominal_seeds",
+    "features",
 }
 
 
@@ -108,6 +124,12 @@ class SweepDesign:
         Integrator relative tolerance. [-]
     faults_dir : str or None
         Fault-definition folder; ``None`` is the shipped ``faults/``.
+    nominal_seeds : tuple of int
+        Seeds of the nominal (healthy) cases; empty means ``seeds``. [-]
+    scopes : dict
+        Fault id -> scope variants (tuple of dicts) rotated over that fault's cases.
+    features : tuple of str
+        Per-case feature blocks (computed by the ``feature_hooks`` of ``build_library``).
     """
 
     pump: str = "eha-mbd7"
@@ -122,6 +144,9 @@ class SweepDesign:
     sensors: str = "typical"
     rtol: float = 1e-4
     faults_dir: str | None = None
+    nominal_seeds: tuple[int, ...] = ()
+    scopes: dict[str, tuple[dict[str, int | str], ...]] = field(default_factory=dict)
+    features: tuple[str, ...] = ()
 
     def __post_init__(self) -> None:
         for name in ("severities", "pair_severities"):
@@ -130,8 +155,15 @@ class SweepDesign:
                     raise ConfigError(f"sweep.{name}: {s!r} is not a severity in [0, 1]")
         if not self.seeds:
             raise ConfigError("sweep.seeds: at least one seed is required")
-        if len(set(self.seeds)) != len(self.seeds):
-            raise ConfigError(f"sweep.seeds: repeated seed in {list(self.seeds)}")
+        for name in ("seeds", "nominal_seeds"):
+            seeds = getattr(self, name)
+            if len(set(seeds)) != len(seeds):
+                raise ConfigError(f"sweep.{name}: repeated seed in {list(seeds)}")
+        for fid, variants in self.scopes.items():
+            if not variants or not all(isinstance(v, dict) and v for v in variants):
+                raise ConfigError(f"scopes.{fid}: a non-empty list of scope tables is required")
+        if len(set(self.features)) != len(self.features):
+            raise ConfigError(f"sweep.features: repeated name in {list(self.features)}")
         if not (math.isfinite(self.sample_rate_hz) and self.sample_rate_hz > 0.0):
             raise ConfigError(f"sweep.sample_rate_hz: {self.sample_rate_hz!r} must be > 0")
         if not (math.isfinite(self.rtol) and 0.0 < self.rtol < 1.0):
@@ -154,7 +186,28 @@ class SweepDesign:
         for k, v in d.items():
             if isinstance(v, tuple):
                 d[k] = list(v)
+        d["scopes"] = {k: [dict(x) for x in v] for k, v in self.scopes.items()}
+        for k in ("nominal_seeds", "scopes", "features"):  # absent when unused: old keys hold
+            if not d[k]:
+                del d[k]
         return d
+
+    @classmethod
+    def from_dict(cls, data: Mapping[str, Any]) -> SweepDesign:
+        """The design stored by :meth:`to_dict` (e.g. a library manifest's ``design``)."""
+        kw = dict(data)
+        for k in ("faults", "severities", "pair_severities", "seeds", "nominal_seeds",
+                  "features"):  # fmt: skip
+            if k in kw:
+                kw[k] = tuple(kw[k])
+        kw["conditions"] = tuple(dict(c) for c in kw.get("conditions", [{}]))
+        kw["scopes"] = {k: tuple(dict(x) for x in v) for k, v in kw.get("scopes", {}).items()}
+        return cls(**kw)
+
+    @property
+    def healthy_seeds(self) -> tuple[int, ...]:
+        """Seeds of the nominal cases. [-]"""
+        return self.nominal_seeds or self.seeds
 
 
 @dataclass(frozen=True)
@@ -171,12 +224,19 @@ class Case:
         ``c0``, ``c1``, ... in design order.
     seed : int
         Sensor-noise seed. [-]
+    scopes : tuple
+        ``(fault id, ((key, value), ...))`` for the faults whose scope the design sets.
     """
 
     faults: tuple[tuple[str, float], ...]
     condition: dict[str, float]
     condition_id: str
     seed: int
+    scopes: tuple[tuple[str, tuple[tuple[str, int | str], ...]], ...] = ()
+
+    def scope_of(self, fault_id: str) -> dict[str, int | str]:
+        """The scope this case sets for ``fault_id`` (empty: the fault file's own)."""
+        return dict(dict(self.scopes).get(fault_id, ()))
 
     @property
     def fault_mode(self) -> str:
@@ -257,9 +317,11 @@ def load_design(path: str | Path, **overrides: Any) -> SweepDesign:
         raise ConfigError(f"{p}: cannot read sweep design ({exc.strerror or exc})") from exc
     except tomllib.TOMLDecodeError as exc:
         raise ConfigError(f"{p}: not valid TOML ({exc})") from exc
-    bad = set(data) - {"sweep", "conditions"}
+    bad = set(data) - {"sweep", "conditions", "scopes"}
     if bad:
-        raise ConfigError(f"{where(p, sorted(bad)[0])}: unknown table (use [sweep], [conditions])")
+        raise ConfigError(
+            f"{where(p, sorted(bad)[0])}: unknown table (use [sweep], [conditions], [scopes])"
+        )
     sweep = data.get("sweep", {})
     unknown = set(sweep) - _SWEEP_KEYS
     if unknown:
@@ -267,12 +329,12 @@ def load_design(path: str | Path, **overrides: Any) -> SweepDesign:
     kw: dict[str, Any] = {}
     try:
         for key, value in sweep.items():
-            if key in ("faults", "severities", "pair_severities"):
+            if key in ("faults", "severities", "pair_severities", "features"):
                 if not isinstance(value, list):
                     raise ConfigError(f"{where(p, 'sweep.' + key)}: a list is required")
                 kw[key] = tuple(value)
-            elif key == "seeds":
-                kw[key] = seed_list(value, f"{p}: sweep.seeds")
+            elif key in ("seeds", "nominal_seeds"):
+                kw[key] = seed_list(value, f"{p}: sweep.{key}")
             elif key in ("sample_rate_hz", "rtol"):
                 kw[key] = float(value)
             elif key == "pairs":
@@ -282,6 +344,10 @@ def load_design(path: str | Path, **overrides: Any) -> SweepDesign:
     except (TypeError, ValueError) as exc:
         raise ConfigError(f"{p}: sweep.{key}: {exc}") from exc
     kw["conditions"] = _grid(data.get("conditions", {}), str(p))
+    scopes = data.get("scopes", {})
+    if not isinstance(scopes, dict) or not all(isinstance(v, list) for v in scopes.values()):
+        raise ConfigError(f"{where(p, 'scopes')}: each entry is a list of scope tables")
+    kw["scopes"] = {str(k): tuple(dict(x) for x in v) for k, v in scopes.items()}
     kw.update({k: v for k, v in overrides.items() if v is not None})
     try:
         return SweepDesign(**kw)
@@ -339,18 +405,44 @@ def cases(design: SweepDesign, known_faults: Sequence[str]) -> list[Case]:
     ['nominal', 'fluid_aeration', 'bearing_degradation', 'fluid_aeration__bearing_degradation']
     """
     ids = fault_ids(design, known_faults)
+    for fid in design.scopes:
+        if fid not in ids:
+            raise ConfigError(f"scopes.{fid}: not a fault of this design")
     sev = sorted({float(s) for s in design.severities if s > 0.0})
     pair_sev = sorted({float(s) for s in design.pair_severities if s > 0.0})
+    healthy = set(design.healthy_seeds)
+    faulted = set(design.seeds)
+    counter: dict[str, int] = {}
+
+    def scoped(ci: int, fids: Sequence[str]) -> tuple[tuple[str, tuple[Any, ...]], ...]:
+        out_s = []
+        for fid in fids:
+            variants = design.scopes.get(fid)
+            if variants:
+                j = counter.get(fid, 0)
+                counter[fid] = j + 1
+                v = variants[(ci + j) % len(variants)]
+                out_s.append((fid, tuple(sorted(v.items()))))
+        return tuple(out_s)
+
     out: list[Case] = []
     for ci, cond in enumerate(design.conditions):
-        for seed in design.seeds:
+        counter.clear()
+        for seed in sorted(healthy | faulted, key=list(design.seeds + design.nominal_seeds).index):
             c = dict(cond)
-            out.append(Case((), c, f"c{ci}", int(seed)))
+            cid = f"c{ci}"
+            if seed in healthy:
+                out.append(Case((), c, cid, int(seed)))
+            if seed not in faulted:
+                continue
             for fid in ids:
-                out.extend(Case(((fid, s),), c, f"c{ci}", int(seed)) for s in sev)
+                out.extend(Case(((fid, s),), c, cid, int(seed), scoped(ci, [fid])) for s in sev)
             if design.pairs:
                 for a, b in itertools.combinations(ids, 2):
-                    out.extend(Case(((a, s), (b, s)), c, f"c{ci}", int(seed)) for s in pair_sev)
+                    out.extend(
+                        Case(((a, s), (b, s)), c, cid, int(seed), scoped(ci, [a, b]))
+                        for s in pair_sev
+                    )
     return out
 
 
@@ -401,6 +493,7 @@ def case_key(
     fault_definitions: Sequence[Mapping[str, Any]],
     profile: Mapping[str, Any],
     design: SweepDesign,
+    features: Mapping[str, str] | None = None,
 ) -> str:
     """Content address of one case (hex SHA-256, 24 characters).
 
@@ -418,6 +511,8 @@ def case_key(
         ``Profile.describe()`` of the profile (its content, not only its id).
     design : SweepDesign
         Simulation settings (sample rate, sensors, rtol) are taken from it.
+    features : mapping or None
+        Feature block name -> version of its hook (the blocks' columns enter the row).
 
     Returns
     -------
@@ -435,6 +530,10 @@ def case_key(
         "settings": [design.sample_rate_hz, design.sensors, design.rtol],
         "code": code_version(),
     }
+    if case.scopes:  # keys of designs without scopes or features are unchanged
+        payload["scopes"] = [[f, dict(v)] for f, v in case.scopes]
+    if features:
+        payload["features"] = dict(sorted(features.items()))
     text = json.dumps(payload, sort_keys=True, default=str, separators=(",", ":"))
     return hashlib.sha256(text.encode()).hexdigest()[:24]
 

@@ -1,0 +1,185 @@
+"""Detection: healthy or not, at a false-alarm rate the user sets.
+
+:class:`HealthDetector` is a scikit-learn outlier detector (``fit`` / ``predict`` in {+1, -1} /
+``score_samples`` / ``decision_function``; STYLE.md 6) on the normalised residuals of healthy
+rows (:mod:`pumpfdi.diagnosis.residuals`). Its statistic is the squared Mahalanobis distance
+``d^2 = z^T S^-1 z`` of a residual vector from the healthy mean, with the Ledoit-Wolf shrunk
+covariance ``S`` (``sklearn.covariance.LedoitWolf``: indicators of the same phase are
+correlated, and a few hundred healthy rows estimate a 30-dimensional covariance poorly).
+
+The threshold is *conformal* (split/cross conformal outlier detection; Vovk, Gammerman and
+Shafer, *Algorithmic Learning in a Random World*, 2005, ch. 4; Bates et al., "Testing for
+outliers with conformal p-values", Ann. Statist. 51(1), 2023, doi:10.1214/22-AOS2244): the
+healthy rows are split into folds (by operating condition when ``groups`` are given), each
+fold's statistics are computed with the covariance of the other folds, and the threshold is
+the ``ceil((n + 1)(1 - alpha))``-th smallest of these ``n`` out-of-fold statistics. For a new
+healthy run exchangeable with the library's healthy runs the false-alarm probability is then
+at most ``alpha``, without assuming the statistic is chi-square distributed (it is not: the
+indicator scatter has heavier tails than a Gaussian). With fewer than ``1/alpha - 1`` healthy
+rows no such threshold exists and ``fit`` says so.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+import numpy.typing as npt
+from sklearn.base import BaseEstimator, OutlierMixin
+from sklearn.covariance import LedoitWolf
+from sklearn.utils.validation import check_is_fitted, validate_data
+
+FloatArray = npt.NDArray[np.float64]
+
+
+def conformal_threshold(scores: FloatArray, alpha: float) -> float:
+    """The conformal ``1 - alpha`` threshold of out-of-fold healthy scores.
+
+    Parameters
+    ----------
+    scores : ndarray
+        Out-of-fold statistics of ``n`` healthy rows. [-]
+    alpha : float
+        False-alarm rate, in (0, 1). [-]
+
+    Returns
+    -------
+    float
+        The ``ceil((n + 1)(1 - alpha))``-th smallest score. [-]
+
+    Raises
+    ------
+    ValueError
+        ``n < 1/alpha - 1``: too few healthy rows for this rate.
+
+    Examples
+    --------
+    >>> conformal_threshold(np.arange(1.0, 100.0), 0.01)  # n = 99: the largest
+    99.0
+    """
+    s = np.sort(np.asarray(scores, dtype=np.float64))
+    n = s.size
+    rank = math.ceil((n + 1) * (1.0 - alpha))
+    if rank > n:
+        need = math.ceil(1.0 / alpha - 1.0)
+        raise ValueError(
+            f"a false-alarm rate of {alpha:g} needs at least {need} healthy rows, got {n}"
+        )
+    return float(s[rank - 1])
+
+
+class HealthDetector(OutlierMixin, BaseEstimator):  # type: ignore[misc]
+    """Healthy-or-not from normalised residuals, with a conformal false-alarm threshold.
+
+    Parameters
+    ----------
+    false_alarm_rate : float
+        Probability of calling a healthy run faulty, in (0, 1). [-]
+    n_splits : int
+        Folds of the out-of-fold statistics. [-]
+
+    Attributes
+    ----------
+    location_ : ndarray
+        Healthy mean of the residuals (near 0). [-]
+    precision_ : ndarray
+        Inverse of the shrunk healthy covariance. [-]
+    calibration_scores_ : ndarray
+        Out-of-fold statistics of the healthy rows (sorted). [-]
+    threshold_ : float
+        ``d^2`` above which a run is faulty. [-]
+    offset_ : float
+        ``-threshold_`` (scikit-learn's outlier-detector convention). [-]
+    """
+
+    def __init__(self, false_alarm_rate: float = 0.01, n_splits: int = 5) -> None:
+        self.false_alarm_rate = false_alarm_rate
+        self.n_splits = n_splits
+
+    @staticmethod
+    def _cov(x: FloatArray) -> tuple[FloatArray, FloatArray]:
+        if x.shape[0] < 2:
+            loc = x.mean(axis=0)
+            return loc, np.eye(x.shape[1])
+        lw = LedoitWolf().fit(x)
+        return lw.location_, np.linalg.pinv(lw.covariance_)
+
+    @staticmethod
+    def _d2(x: FloatArray, loc: FloatArray, prec: FloatArray) -> FloatArray:
+        d = x - loc
+        out: FloatArray = np.einsum("ij,jk,ik->i", d, prec, d)
+        return out
+
+    def fit(self, X: Any, y: Any = None, groups: Any = None) -> HealthDetector:
+        """Fit on healthy residuals.
+
+        Parameters
+        ----------
+        X : array-like of shape (n_samples, n_features)
+            Residuals of healthy rows (finite). [-]
+        y : ignored
+            Present for the scikit-learn API.
+        groups : array-like of shape (n_samples,) or None
+            Operating-condition labels: the out-of-fold statistics leave whole conditions
+            out (``GroupKFold``), as a Run at a condition the library lacks.
+
+        Returns
+        -------
+        HealthDetector
+            ``self``.
+        """
+        from sklearn.model_selection import GroupKFold, KFold
+
+        x = validate_data(self, X, dtype=np.float64)
+        a = float(self.false_alarm_rate)
+        if not 0.0 < a < 1.0:
+            raise ValueError(f"false_alarm_rate must be in (0, 1), got {self.false_alarm_rate!r}")
+        if not (isinstance(self.n_splits, (int, np.integer)) and self.n_splits >= 2):
+            raise ValueError(f"n_splits must be an int >= 2, got {self.n_splits!r}")
+        n = x.shape[0]
+        if n < 2:
+            raise ValueError(f"HealthDetector needs at least 2 healthy rows, got {n}")
+        scores = np.empty(n)
+        if groups is not None and len(np.unique(groups)) >= 2:
+            k = min(int(self.n_splits), len(np.unique(groups)))
+            split = GroupKFold(k).split(x, groups=np.asarray(groups))
+        else:
+            split = KFold(min(int(self.n_splits), n), shuffle=True, random_state=0).split(x)
+        for train, test in split:
+            loc, prec = self._cov(x[train])
+            scores[test] = self._d2(x[test], loc, prec)
+        self.location_, self.precision_ = self._cov(x)
+        self.calibration_scores_ = np.sort(scores)
+        self.threshold_ = conformal_threshold(scores, a)
+        self.offset_ = -self.threshold_
+        return self
+
+    def statistic(self, X: Any) -> FloatArray:
+        """Squared Mahalanobis distance ``d^2`` of each row from the healthy mean. [-]"""
+        check_is_fitted(self)
+        x = validate_data(self, X, dtype=np.float64, reset=False)
+        return self._d2(x, self.location_, self.precision_)
+
+    def score_samples(self, X: Any) -> FloatArray:
+        """``-d^2`` (higher is more normal, scikit-learn's convention). [-]"""
+        out: FloatArray = -self.statistic(X)
+        return out
+
+    def decision_function(self, X: Any) -> FloatArray:
+        """``threshold - d^2``: negative for a faulty run. [-]"""
+        out: FloatArray = self.score_samples(X) - self.offset_
+        return out
+
+    def predict(self, X: Any) -> npt.NDArray[np.int64]:
+        """+1 healthy, -1 faulty (scikit-learn's outlier convention)."""
+        out: npt.NDArray[np.int64] = np.where(self.decision_function(X) < 0.0, -1, 1)
+        return out
+
+    def p_value(self, X: Any) -> FloatArray:
+        """Conformal p-value of each row: ``(1 + #{healthy scores >= d^2}) / (n + 1)``. [-]"""
+        d2 = self.statistic(X)
+        s = self.calibration_scores_
+        above = s.size - np.searchsorted(s, d2, side="left")
+        out: FloatArray = np.asarray((1.0 + above) / (s.size + 1.0), dtype=np.float64)
+        return out

@@ -1,0 +1,520 @@
+"""The Diagnoser: residual model, detector, isolation, severity and novelty fitted to a library.
+
+``Diagnoser(...).fit(table)`` takes the rows of a signature library (a simulated sweep plus
+any labelled measured runs: indicators, ``cond_*`` condition columns and feature blocks such
+as ``ekf_*``) and fits, in this order:
+
+1. the operating condition: the columns of :data:`CONDITION_COLUMNS` present in the library
+   that vary over its healthy rows (a library at one charge pressure has none to interpolate);
+2. the nominal surrogate of every candidate feature (:class:`.residuals.NominalResiduals`)
+   on the healthy rows; the residuals of *every* row are computed out-of-condition (the
+   surrogate fitted without that row's condition, ``GroupKFold``), as a diagnosed Run's are;
+3. feature selection: the candidates whose residual moves by at least ``min_sensitivity``
+   healthy sigmas (median over the rows) for the top severity of some single fault, and that
+   healthy runs give (NaN in under 5 % of them): indicators whose scatter is small against
+   their fault sensitivity (issue 8);
+4. detection (:class:`.detect.HealthDetector`) on the healthy residuals;
+5. isolation (:func:`.classify.make_fault_classifier`) on every row, classes ``healthy``,
+   single faults and pairs; an out-of-condition confusion matrix gives the ambiguity groups;
+6. severity (:class:`.severity.SeverityRegressor`) per single fault, with conformal intervals;
+   on pair rows the single-fault regressors are applied and their measured error widens the
+   pairs' intervals;
+7. novelty (:class:`.novelty.SignatureNovelty`) on the faulty rows.
+
+A Run missing channels gives NaN features: :meth:`Diagnoser.submodel` refits steps 4-7 on the
+features that Run has (cached per feature subset) and the methods left out are reported.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from typing import Any, Final
+
+import numpy as np
+import numpy.typing as npt
+import pandas as pd
+
+from pumpfdi.diagnosis.classify import (
+    HEALTHY,
+    faults_of,
+    label_of,
+    make_fault_classifier,
+)
+from pumpfdi.diagnosis.detect import HealthDetector
+from pumpfdi.diagnosis.novelty import SignatureNovelty
+from pumpfdi.diagnosis.residuals import NominalResiduals, surrogate_error
+from pumpfdi.diagnosis.severity import SeverityRegressor, conformal_halfwidth
+from pumpfdi.errors import InputError
+
+FloatArray = npt.NDArray[np.float64]
+
+#: Version of the diagnosis models (enters the provenance and the fit cache key).
+MODEL_VERSION: Final = "1.0.0"
+#: Condition columns, in order, when present and varying in the library's healthy rows.
+CONDITION_COLUMNS: Final = ("temp_mean_k", "cond_charge_pa", "speed_mean_rad_s")
+#: Indicator columns that describe the test, not the pump's health.
+NOT_FEATURES: Final = frozenset({"duration_s", "speed_mean_rad_s", "temp_mean_k"})
+#: A candidate feature NaN in more healthy rows than this is not used. [-]
+MAX_HEALTHY_NAN: Final = 0.05
+#: Faults whose out-of-condition confusion with another exceeds this form a group. [-]
+CONFUSION_GROUP: Final = 0.10
+#: Test phase of each indicator family (where the signature is made; used to say which
+#: phase or channel separates an ambiguity group).
+PHASES: Final = {
+    "order": "the speed holds (shaft-order spectra)",
+    "ripple": "the speed holds (shaft-order spectra)",
+    "amp": "the speed holds (shaft-order spectra)",
+    "decay": "the unloading (pressure decay at standstill)",
+    "unload": "the unloading (pressure decay at standstill)",
+    "still": "the unloading (pressure decay at standstill)",
+    "acc": "the whole check (accumulator exchange)",
+    "breakaway": "the start from rest (breakaway)",
+    "ekf": "the whole check (EKF health estimate)",
+}
+_NON_FEATURE_COLUMNS: Final = frozenset(
+    {
+        "case_key", "fault_mode", "fault_1", "severity_1", "fault_2", "severity_2", "scope_1",
+        "scope_2", "source", "condition_id", "seed", "speed_scale", "temp_k", "orifice_area_m2",
+        "p_a_pa", "p_b_pa", "charge_pa", "wall_s", "faulted_params_hash", "unavailable", "label",
+        "run_file",
+    }
+)  # fmt: skip
+
+
+def phase_of(column: str) -> str:
+    """The test phase whose data makes a feature column (see :data:`PHASES`)."""
+    for key, phase in PHASES.items():
+        if key in column:
+            return phase
+    return "the pressure hold (test point)"
+
+
+def row_labels(table: pd.DataFrame) -> npt.NDArray[np.str_]:
+    """Class label of every library row: ``healthy``, ``id`` or ``id1+id2``."""
+    f1 = table["fault_1"].fillna("").astype(str).to_numpy()
+    f2 = table["fault_2"].fillna("").astype(str).to_numpy() if "fault_2" in table else None
+    out = []
+    for i, a in enumerate(f1):
+        faults = [x for x in (a, f2[i] if f2 is not None else "") if x]
+        out.append(label_of(faults))
+    return np.asarray(out)
+
+
+def candidate_features(table: pd.DataFrame) -> list[str]:
+    """Numeric health-feature columns of a library table (indicators and feature blocks)."""
+    from pumpfdi.signatures.registry import INDICATORS
+
+    out = []
+    for col in table.columns:
+        if col in _NON_FEATURE_COLUMNS or col in NOT_FEATURES or col.startswith("cond_"):
+            continue
+        if (col in INDICATORS or col.startswith("ekf_")) and pd.api.types.is_numeric_dtype(
+            table[col]
+        ):
+            out.append(str(col))
+    return out
+
+
+@dataclass
+class _Models:
+    """Steps 4-7 fitted on one feature subset."""
+
+    columns: list[str]
+    detector: HealthDetector
+    classifier: Any
+    severity: dict[str, SeverityRegressor]
+    pair_extra: dict[str, float]
+    novelty: SignatureNovelty | None
+    groups: list[list[str]]
+    confusion: pd.DataFrame
+
+
+@dataclass
+class Diagnoser:
+    """Fit once per library; diagnose rows measured like the library's.
+
+    Parameters
+    ----------
+    false_alarm_rate : float
+        Detection: probability of calling a healthy run faulty. [-]
+    novelty_rate : float
+        Novelty: probability of calling a known fault's run unknown. [-]
+    coverage : float
+        Severity interval coverage. [-]
+    min_sensitivity : float
+        Feature selection: healthy sigmas a fault must move a feature by. [-]
+    classifier : str
+        ``"logistic"`` or ``"hgb"`` (:func:`.classify.make_fault_classifier`).
+    exclude_faults : tuple of str
+        Faults whose rows (alone or in pairs) are left out of the fit (novelty tests).
+    n_splits : int
+        Folds of every out-of-condition estimate. [-]
+    """
+
+    false_alarm_rate: float = 0.01
+    novelty_rate: float = 0.02
+    coverage: float = 0.9
+    min_sensitivity: float = 3.0
+    classifier: str = "logistic"
+    exclude_faults: tuple[str, ...] = ()
+    n_splits: int = 5
+    # fitted state
+    conditions_: list[str] = field(default_factory=list)
+    candidates_: list[str] = field(default_factory=list)
+    features_: list[str] = field(default_factory=list)
+    residuals_: NominalResiduals | None = None
+    table_: pd.DataFrame | None = None
+    labels_: npt.NDArray[np.str_] | None = None
+    z_: FloatArray | None = None
+    sensitivity_: pd.Series | None = None
+    surrogate_bias_: pd.Series | None = None
+    surrogate_z_std_: pd.Series | None = None
+    separations_: dict[tuple[str, str], list[dict[str, Any]]] = field(default_factory=dict)
+    _sub: dict[tuple[str, ...], _Models] = field(default_factory=dict, repr=False)
+
+    # ------------------------------------------------------------------ fit
+    def fit(self, table: pd.DataFrame) -> Diagnoser:
+        """Fit every step on a library table (see the module docstring).
+
+        Parameters
+        ----------
+        table : pandas.DataFrame
+            ``Library.table``: one row per case.
+
+        Returns
+        -------
+        Diagnoser
+            ``self``.
+
+        Raises
+        ------
+        InputError
+            Too few healthy rows for the false-alarm rate, or no usable feature.
+        """
+        t = table.reset_index(drop=True)
+        labels = row_labels(t)
+        if self.exclude_faults:
+            drop = np.array([any(f in self.exclude_faults for f in faults_of(lb)) for lb in labels])
+            t, labels = t[~drop].reset_index(drop=True), labels[~drop]
+        healthy = labels == HEALTHY
+        need = math.ceil(1.0 / self.false_alarm_rate - 1.0)
+        if healthy.sum() < need:
+            raise InputError(
+                f"the library has {int(healthy.sum())} healthy rows; a false-alarm rate of "
+                f"{self.false_alarm_rate:g} needs at least {need}"
+            )
+        h = t[healthy]
+        self.conditions_ = [
+            c
+            for c in CONDITION_COLUMNS
+            if c in t
+            and np.isfinite(h[c]).all()
+            and float(h[c].std()) > 1e-9 * abs(float(h[c].mean()))
+        ]
+        cands = []
+        for c in candidate_features(t):
+            v = h[c].to_numpy(dtype=float)
+            if np.isfinite(v).mean() >= 1.0 - MAX_HEALTHY_NAN and np.nanstd(v) > 0.0:
+                cands.append(c)
+        if not cands:
+            raise InputError("the library has no feature that its healthy rows give")
+        self.candidates_ = cands
+        groups = self._groups(t)
+        cols = self.conditions_ + cands
+        x_all = t[cols].to_numpy(dtype=float)
+        est = NominalResiduals(n_conditions=len(self.conditions_))
+        # residuals of every row out-of-condition: the surrogate without the row's condition
+        from sklearn.base import clone
+        from sklearn.model_selection import GroupKFold
+
+        z = np.full((len(t), len(cands)), np.nan)
+        k = min(self.n_splits, len(np.unique(groups)))
+        if k >= 2:
+            for train, test in GroupKFold(k).split(x_all, groups=groups):
+                tr = train[healthy[train]]
+                z[test] = clone(est).fit(x_all[tr], groups=groups[tr]).transform(x_all[test])
+        else:
+            z = clone(est).fit(x_all[healthy], groups=groups[healthy]).transform(x_all)
+        self.residuals_ = clone(est).fit(x_all[healthy], groups=groups[healthy])
+        err = surrogate_error(x_all[healthy], groups[healthy], est, self.n_splits)
+        self.surrogate_bias_ = pd.Series(err["bias"], index=cands)
+        self.surrogate_z_std_ = pd.Series(err["z_std"], index=cands)
+        self.table_, self.labels_, self.z_ = t, labels, z
+        self.sensitivity_ = self._sensitivity(t, labels, z, cands)
+        self.features_ = [c for c in cands if self.sensitivity_[c] >= self.min_sensitivity]
+        if not self.features_:
+            raise InputError(
+                f"no feature moves by {self.min_sensitivity:g} healthy sigmas for any library fault"
+            )
+        self.separations_ = self._separations(t, labels, z, cands)
+        self._sub = {}
+        self.submodel(tuple(self.features_))
+        return self
+
+    @staticmethod
+    def _groups(t: pd.DataFrame) -> npt.NDArray[Any]:
+        if "condition_id" in t and t["condition_id"].notna().all():
+            src = t["source"].fillna("simulated") if "source" in t else "simulated"
+            return (t["condition_id"].astype(str) + "/" + pd.Series(src).astype(str)).to_numpy()
+        return np.arange(len(t))
+
+    @staticmethod
+    def _sensitivity(
+        t: pd.DataFrame, labels: npt.NDArray[np.str_], z: FloatArray, cands: list[str]
+    ) -> pd.Series:
+        best = np.zeros(len(cands))
+        sev = t["severity_1"].to_numpy(dtype=float)
+        for lb in np.unique(labels):
+            if lb == HEALTHY or len(faults_of(lb)) != 1:
+                continue
+            rows = labels == lb
+            top = rows & (sev >= np.nanmax(sev[rows]) - 1e-9)
+            with np.errstate(invalid="ignore"):
+                med = np.abs(np.nanmedian(z[top], axis=0))
+            best = np.fmax(best, np.nan_to_num(med))
+        return pd.Series(best, index=cands)
+
+    @staticmethod
+    def _separations(
+        t: pd.DataFrame, labels: npt.NDArray[np.str_], z: FloatArray, cands: list[str]
+    ) -> dict[tuple[str, str], list[dict[str, Any]]]:
+        """For every two single faults, the features that separate them best (all candidate
+        features, also those a Run may lack: the channel that would help)."""
+        from pumpfdi.signatures.registry import INDICATORS
+
+        sev = t["severity_1"].to_numpy(dtype=float)
+        singles = sorted({lb for lb in labels if lb != HEALTHY and len(faults_of(lb)) == 1})
+        stats = {}
+        for lb in singles:
+            rows = (labels == lb) & (sev >= 0.45)
+            zz = np.arcsinh(z[rows] / 3.0)
+            with np.errstate(invalid="ignore"):
+                stats[lb] = (np.nanmean(zz, axis=0), np.nanvar(zz, axis=0))
+        out: dict[tuple[str, str], list[dict[str, Any]]] = {}
+        for i, a in enumerate(singles):
+            for b in singles[i + 1 :]:
+                (ma, va), (mb, vb) = stats[a], stats[b]
+                with np.errstate(invalid="ignore", divide="ignore"):
+                    sep = np.abs(ma - mb) / np.sqrt(0.5 * (va + vb) + 1e-6)
+                order = np.argsort(-np.nan_to_num(sep))[:3]
+                out[(a, b)] = [
+                    {
+                        "feature": cands[j],
+                        "separation": float(sep[j]),
+                        "channels": list(INDICATORS[cands[j]].channels)
+                        if cands[j] in INDICATORS else [],
+                        "phase": phase_of(cands[j]),
+                    }
+                    for j in order
+                    if np.isfinite(sep[j])
+                ]  # fmt: skip
+        return out
+
+    def submodel(self, columns: tuple[str, ...]) -> _Models:
+        """Steps 4-7 fitted on the feature columns ``columns`` (cached).
+
+        Parameters
+        ----------
+        columns : tuple of str
+            A subset of ``features_`` (those a Run provides).
+
+        Returns
+        -------
+        _Models
+            Detector, classifier, severity regressors, novelty, ambiguity groups.
+        """
+        if columns in self._sub:
+            return self._sub[columns]
+        assert self.z_ is not None and self.table_ is not None and self.labels_ is not None
+        if not columns:
+            raise InputError("no diagnosis feature is available for this run")
+        idx = [self.candidates_.index(c) for c in columns]
+        z = self.z_[:, idx]
+        t, labels = self.table_, self.labels_
+        groups = self._groups(t)
+        healthy = labels == HEALTHY
+        zh = np.nan_to_num(z[healthy], nan=0.0)
+        detector = HealthDetector(self.false_alarm_rate, self.n_splits).fit(
+            zh, groups=groups[healthy]
+        )
+        clf = make_fault_classifier(self.classifier).fit(z, labels)
+        confusion, fault_groups = self._confusion(z, labels, groups)
+        severity: dict[str, SeverityRegressor] = {}
+        sev1 = t["severity_1"].to_numpy(dtype=float)
+        sev2 = (
+            t["severity_2"].to_numpy(dtype=float) if "severity_2" in t else np.full(len(t), np.nan)
+        )
+        f1 = t["fault_1"].fillna("").astype(str).to_numpy()
+        for lb in np.unique(labels):
+            if lb == HEALTHY or len(faults_of(lb)) != 1:
+                continue
+            rows = labels == lb
+            if rows.sum() >= 4:
+                severity[lb] = SeverityRegressor(coverage=self.coverage).fit(z[rows], sev1[rows])
+        pair_err: dict[str, list[float]] = {}
+        for lb in np.unique(labels):
+            fs = faults_of(lb)
+            if len(fs) != 2:
+                continue
+            rows = np.flatnonzero(labels == lb)
+            for f in fs:
+                if f not in severity:
+                    continue
+                true = np.where(f1[rows] == f, sev1[rows], sev2[rows])
+                pred = severity[f].predict(z[rows])
+                pair_err.setdefault(f, []).extend(np.abs(pred - true).tolist())
+        pair_extra = {
+            f: max(conformal_halfwidth(np.asarray(e), self.coverage) - severity[f].halfwidth_, 0.0)
+            for f, e in pair_err.items()
+        }
+        faulty = ~healthy
+        novelty = None
+        if faulty.sum() >= 3:
+            novelty = SignatureNovelty(self.novelty_rate, n_splits=self.n_splits).fit(
+                z[faulty], groups=groups[faulty]
+            )
+        models = _Models(list(columns), detector, clf, severity, pair_extra, novelty,
+                         fault_groups, confusion)  # fmt: skip
+        self._sub[columns] = models
+        return models
+
+    def _confusion(
+        self, z: FloatArray, labels: npt.NDArray[np.str_], groups: npt.NDArray[Any]
+    ) -> tuple[pd.DataFrame, list[list[str]]]:
+        """Out-of-condition confusion of the isolation step (an uncalibrated, faster twin of
+        the classifier) and the groups of faults it confuses."""
+        from sklearn.model_selection import GroupKFold, cross_val_predict
+
+        pipe = make_fault_classifier(self.classifier)
+        pipe.steps[-1] = ("classifier", pipe.steps[-1][1].estimator)
+        k = min(self.n_splits, len(np.unique(groups)))
+        if k < 2:
+            pred = pipe.fit(z, labels).predict(z)
+        else:
+            pred = cross_val_predict(pipe, z, labels, groups=groups, cv=GroupKFold(k))
+        classes = sorted(set(labels))
+        conf = pd.crosstab(
+            pd.Series(labels, name="true"), pd.Series(pred, name="predicted"), normalize="index"
+        ).reindex(index=classes, columns=classes, fill_value=0.0)
+        rate = conf.to_numpy(dtype=float)
+        pos = {c: i for i, c in enumerate(classes)}
+        parent = {c: c for c in classes if c != HEALTHY}
+
+        def find(c: str) -> str:
+            while parent[c] != c:
+                c = parent[c]
+            return c
+
+        for a in parent:
+            for b in parent:
+                if a < b and max(rate[pos[a], pos[b]], rate[pos[b], pos[a]]) >= CONFUSION_GROUP:
+                    parent[find(a)] = find(b)
+        members: dict[str, list[str]] = {}
+        for c in parent:
+            members.setdefault(find(c), []).append(c)
+        return conf, sorted(sorted(g) for g in members.values() if len(g) > 1)
+
+    # ------------------------------------------------------------------ predict
+    def residual_frame(self, rows: pd.DataFrame) -> pd.DataFrame:
+        """Residuals (healthy sigmas) of measured rows for every candidate feature."""
+        assert self.residuals_ is not None
+        x = rows.reindex(columns=self.conditions_ + self.candidates_).to_numpy(dtype=float)
+        cond_ok = np.isfinite(x[:, : len(self.conditions_)]).all(axis=1)
+        z = np.full((len(rows), len(self.candidates_)), np.nan)
+        if cond_ok.any():
+            z[cond_ok] = self.residuals_.transform(x[cond_ok])
+        return pd.DataFrame(z, columns=self.candidates_, index=rows.index)
+
+    def available(self, row: pd.Series, z: pd.Series) -> tuple[tuple[str, ...], dict[str, str]]:
+        """The selected features a measured row provides, and why the others are missing."""
+        unavailable = set(str(row.get("unavailable", "") or "").split(",")) - {""}
+        skipped: dict[str, str] = {}
+        cols = []
+        for c in self.features_:
+            if c in unavailable:
+                skipped[c] = "the run lacks a channel it needs"
+            elif c.startswith("ekf_") and not np.isfinite(z[c]):
+                skipped[c] = "no EKF estimate"
+            else:
+                cols.append(c)
+        return tuple(cols), skipped
+
+    def scores(self, z: FloatArray, models: _Models) -> dict[str, Any]:
+        """Detector, novelty and classifier outputs for residual rows ``z`` (n, columns)."""
+        zz = np.nan_to_num(z, nan=0.0)
+        out: dict[str, Any] = {
+            "statistic": models.detector.statistic(zz),
+            "p_value": models.detector.p_value(zz),
+            "faulty": models.detector.predict(zz) < 0,
+            "proba": models.classifier.predict_proba(z),
+            "classes": list(models.classifier.classes_),
+        }
+        if models.novelty is not None:
+            out["ratio"] = models.novelty.ratio(z)
+            out["novel"] = models.novelty.predict(z) < 0
+        else:
+            out["ratio"] = np.full(len(z), np.nan)
+            out["novel"] = np.zeros(len(z), dtype=bool)
+        return out
+
+    def severity_of(
+        self, label: str, z: FloatArray, models: _Models
+    ) -> tuple[float | tuple[float, ...], Any]:
+        """Severity estimate(s) and conformal interval(s) of a candidate for one row."""
+        fs = faults_of(label)
+        sev, ints = [], []
+        for f in fs:
+            reg = models.severity.get(f)
+            if reg is None:
+                sev.append(math.nan)
+                ints.append((math.nan, math.nan))
+                continue
+            extra = models.pair_extra.get(f, 0.0) if len(fs) == 2 else 0.0
+            s = float(reg.predict(z)[0])
+            lo, hi = reg.predict_interval(z, extra)[0]
+            sev.append(s)
+            ints.append((float(lo), float(hi)))
+        if len(fs) == 1:
+            return sev[0], ints[0]
+        return tuple(sev), tuple(ints)
+
+    def nearest(self, z: FloatArray, models: _Models, k: int = 3) -> list[dict[str, Any]]:
+        """The ``k`` nearest library signatures (faulty rows) of one row."""
+        if models.novelty is None or self.table_ is None or self.labels_ is None:
+            return []
+        d, idx = models.novelty.nearest(z, k)
+        faulty_rows = self.table_[self.labels_ != HEALTHY].reset_index(drop=True)
+        out = []
+        for dist, i in zip(d[0], idx[0], strict=True):
+            r = faulty_rows.iloc[int(i)]
+            out.append(
+                {
+                    "fault": label_of([x for x in (r["fault_1"], r.get("fault_2", "")) if x]),
+                    "severity_1": float(r["severity_1"]),
+                    "severity_2": float(r.get("severity_2", math.nan)),
+                    "temp_k": float(r.get("temp_mean_k", math.nan)),
+                    "charge_pa": float(r.get("cond_charge_pa", math.nan)),
+                    "case_key": str(r.get("case_key", "")),
+                    "distance": float(dist),
+                }
+            )
+        return out
+
+    def typical(self, label: str, severity: float, columns: Sequence[str]) -> dict[str, float]:
+        """Median residuals of a library class near a severity (what that fault looks like)."""
+        if self.z_ is None or self.labels_ is None or self.table_ is None:
+            return {}
+        rows = self.labels_ == label
+        if not rows.any():
+            return {}
+        sev = self.table_["severity_1"].to_numpy(dtype=float)
+        if len(faults_of(label)) == 1 and math.isfinite(severity):
+            levels = np.unique(sev[rows])
+            near = levels[np.argmin(np.abs(levels - severity))]
+            rows = rows & (np.abs(sev - near) < 1e-9)
+        idx = [self.candidates_.index(c) for c in columns]
+        with np.errstate(invalid="ignore"):
+            med = np.nanmedian(self.z_[rows][:, idx], axis=0)
+        return {c: float(v) for c, v in zip(columns, med, strict=True)}

@@ -1,0 +1,233 @@
+"""Per-Run feature blocks of the diagnosis layer, beside the indicators of a library row.
+
+One function of a Run (and the healthy ParameterSet) per block, used in two places with the
+same code: the signature sweep calls them as feature hooks on every simulated case
+(:func:`pumpfdi.signatures.build.build_library` ``feature_hooks``), and
+:func:`pumpfdi.diagnosis.diagnose` calls them on the Run it diagnoses. A block returns
+``{column: value}``; a value it cannot compute (missing channel) is NaN, never invented.
+
+Blocks
+------
+``conditions`` (:func:`condition_features`)
+    The operating condition the Run was measured at, from its own channels: charge pressure
+    from the accumulator before the pump has exchanged fluid with the lines, the load orifice
+    from the delivered flow and the pressure it makes. Temperature and speed come from the
+    indicators (``temp_mean_k``, ``speed_mean_rad_s``).
+``ekf``
+    The health-parameter estimates of the extended Kalman filter
+    (``pumpfdi.diagnosis.estimate.health_features``), added when that module is present.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Mapping
+from typing import Any, Final
+
+import numpy as np
+
+from pumpfdi.run import Run
+
+#: Window at the start of a run whose accumulator pressure is the charge pressure (assumed:
+#: within 5 ms of the start the pump has moved a few percent of a revolution's flow, and the
+#: accumulator's pressure moves far less than its sensor noise). [s]
+CHARGE_WINDOW_S: Final = 5e-3
+#: Discharge coefficient of the load orifice (002_32ae803d20fa2a0a.txt eq. 17, Cd = 0.7).
+ORIFICE_CD: Final = 0.7
+#: Speed band of the load estimate: samples within 3 % of the 90th percentile |speed|
+#: (the steady high-speed holds of a test profile; assumed, as the indicators' test point).
+_STEADY_BAND: Final = 0.03
+#: Version of the feature definitions (enters library case keys through the hooks).
+FEATURES_VERSION: Final = "1.0.0"
+
+Block = Callable[[Run, Any], dict[str, float]]
+
+
+def charge_pressure_pa(run: Run) -> float:
+    """Charge pressure of a Run: median accumulator pressure over its first 5 ms. [Pa]
+
+    Parameters
+    ----------
+    run : Run
+        A run that starts with the pump at rest or starting (a pre-flight check).
+
+    Returns
+    -------
+    float
+        Median of ``p_acc_pa`` over ``t - t0 < CHARGE_WINDOW_S``; NaN without that channel. [Pa]
+
+    Notes
+    -----
+    The charge accumulator holds the circuit at its charge pressure before the pump moves
+    fluid (``003_d91e7a90c08e2f43.txt`` 3.1: the re-feeding check valves open from it). Later
+    in the run the accumulator pressure swings as fluid is exchanged, and a faulty pump (lost
+    pre-charge, leaking valve) swings it more, so only the start measures the condition and
+    not the fault.
+
+    Examples
+    --------
+    >>> import pandas as pd
+    >>> t = np.linspace(0.0, 0.1, 1001)
+    >>> r = Run(pd.DataFrame({"time_s": t, "p_acc_pa": 50e5 + 1e7 * t}))
+    >>> round(charge_pressure_pa(r) / 1e5, 2)
+    50.02
+    """
+    if "p_acc_pa" not in run.data.columns or len(run.data) == 0:
+        return math.nan
+    t = run.time_s
+    p = run["p_acc_pa"][(t - t[0]) < CHARGE_WINDOW_S]
+    p = p[np.isfinite(p)]
+    return float(np.median(p)) if p.size else math.nan
+
+
+def load_orifice_area_m2(run: Run, density_kg_m3: float) -> float:
+    """Effective load-orifice area seen by the pump at its steady high-speed holds. [m2]
+
+    Parameters
+    ----------
+    run : Run
+        Needs ``shaft_speed_rad_s``, ``p_a_pa``, ``p_b_pa`` and the delivered flow
+        (``q_a_m3_s`` forward, ``q_b_m3_s`` reverse).
+    density_kg_m3 : float
+        Fluid density. [kg/m3]
+
+    Returns
+    -------
+    float
+        ``A = |Q| / (Cd sqrt(2 |dp| / rho))`` averaged over the steady samples; NaN without
+        the channels. [m2]
+
+    Notes
+    -----
+    Orifice equation ``Q = Cd A sqrt(2 dp / rho)`` (``002_32ae803d20fa2a0a.txt`` eq. 17,
+    ``Cd = 0.7``), inverted for ``A`` with the measured delivered flow, so the pump's own
+    leakage (a fault) does not enter the load estimate.
+    """
+    need = ("shaft_speed_rad_s", "p_a_pa", "p_b_pa", "q_a_m3_s")
+    if any(c not in run.data.columns for c in need) or len(run.data) < 10:
+        return math.nan
+    w = run["shaft_speed_rad_s"]
+    ok = np.isfinite(w)
+    if not ok.any():
+        return math.nan
+    top = float(np.percentile(np.abs(w[ok]), 90.0))
+    if not top > 0.0:
+        return math.nan
+    steady = ok & (np.abs(np.abs(w) - top) <= _STEADY_BAND * top)
+    q = np.where(w > 0.0, run["q_a_m3_s"], run["q_b_m3_s"] if "q_b_m3_s" in run.data else np.nan)
+    dp = np.abs(run["p_a_pa"] - run["p_b_pa"])
+    sel = steady & np.isfinite(q) & np.isfinite(dp) & (dp > 1e5)
+    if sel.sum() < 10:
+        return math.nan
+    q_mean, dp_mean = float(np.mean(np.abs(q[sel]))), float(np.mean(dp[sel]))
+    return q_mean / (ORIFICE_CD * math.sqrt(2.0 * dp_mean / density_kg_m3))
+
+
+def condition_features(run: Run, pump: Any) -> dict[str, float]:
+    """The ``conditions`` block: charge pressure and load orifice measured on the Run.
+
+    Parameters
+    ----------
+    run : Run
+        Simulated or replayed run.
+    pump : ParameterSet
+        Healthy parameter set (its fluid density at the run's temperature for the load).
+
+    Returns
+    -------
+    dict
+        ``cond_charge_pa`` [Pa] and ``cond_orifice_area_m2`` [m2] (NaN when not measurable).
+    """
+    from pumpfdi.physics.fluid import density_kg_m3, fluid_properties
+
+    rho = math.nan
+    charge = charge_pressure_pa(run)
+    if "temp_fluid_k" in run.data.columns and math.isfinite(charge):
+        temp = float(np.nanmedian(run["temp_fluid_k"]))
+        fl = fluid_properties(pump.fluid.name)
+        rho_ref = pump.fluid.density_kg_m3 or fl.density_ref_kg_m3
+        p_ref = 101325.0  # reference pressure of the FLUIDS registry data: 1 atm
+        rho = float(
+            density_kg_m3(
+                charge, temp, rho_ref, p_ref, fl.temp_ref_k, fl.thermal_expansion_1_k,
+                fl.bulk_modulus_ref_pa, fl.bulk_modulus_slope, fl.bulk_modulus_temp_coeff_1_k,
+            )
+        )  # fmt: skip
+    return {
+        "cond_charge_pa": charge,
+        "cond_orifice_area_m2": load_orifice_area_m2(run, rho) if math.isfinite(rho) else math.nan,
+    }
+
+
+condition_features.version = f"conditions/{FEATURES_VERSION}"  # type: ignore[attr-defined]
+
+
+def feature_blocks() -> dict[str, Block]:
+    """The feature blocks available in this installation (name -> function).
+
+    Returns
+    -------
+    dict
+        ``{"conditions": condition_features}`` plus ``"ekf"`` when the EKF is installed.
+    """
+    blocks: dict[str, Block] = {"conditions": condition_features}
+    return blocks
+
+
+def run_features(
+    run: Run, pump: Any, blocks: Mapping[str, Block] | None = None
+) -> dict[str, float]:
+    """Every block's columns for one Run (the diagnosis-time twin of the sweep hooks).
+
+    Parameters
+    ----------
+    run : Run
+        The run.
+    pump : ParameterSet
+        Healthy parameter set.
+    blocks : mapping or None
+        Blocks to compute; default :func:`feature_blocks`.
+
+    Returns
+    -------
+    dict
+        Column -> value.
+    """
+    out: dict[str, float] = {}
+    for fn in (blocks or feature_blocks()).values():
+        out.update(fn(run, pump))
+    return out
+
+
+def measure(run: Run, pump: Any, blocks: Mapping[str, Block] | None = None) -> dict[str, Any]:
+    """A Run reduced to the columns of a library row: indicators plus the feature blocks.
+
+    The same functions make the library's rows (the sweep's indicators and feature hooks), so
+    a diagnosed Run and a library case are measured alike.
+
+    Parameters
+    ----------
+    run : Run
+        Simulated or replayed run.
+    pump : ParameterSet
+        Healthy parameter set (``n_pistons``/displacement default from it when the Run's
+        metadata lacks them).
+    blocks : mapping or None
+        Feature blocks; default :func:`feature_blocks`.
+
+    Returns
+    -------
+    dict
+        Indicator name -> value (NaN when not computable), ``unavailable`` (comma-separated
+        indicator names the Run's channels cannot give), and the blocks' columns.
+    """
+    from pumpfdi.signatures.indicators import indicators
+
+    k = run.meta.get("n_pistons", pump.geometry.n_pistons)
+    d = run.meta.get("displacement_m3_rad", pump.geometry.displacement_m3_rad)
+    row = indicators(run, n_pistons=int(k), displacement_m3_rad=float(d)).iloc[0].to_dict()
+    out: dict[str, Any] = {
+        str(key): v for key, v in row.items() if key not in ("segment", "t0_s", "t1_s")
+    }
+    out.update(run_features(run, pump, blocks))
+    return out

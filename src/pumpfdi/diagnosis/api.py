@@ -285,6 +285,10 @@ def diagnose_row(
         "statistic": float(sc["statistic"][0]),
         "threshold": float(m.detector.threshold_),
         "p_value": float(sc["p_value"][0]),
+        "p_mahalanobis": float(sc["p_mahalanobis"][0]),
+        "p_classifier": float(sc["p_classifier"][0]),
+        "p_threshold": float(m.p_threshold),
+        "p_not_healthy": float(sc["p_not_healthy"][0]),
         "false_alarm_rate": float(model.false_alarm_rate),
         "features": list(cols),
     }

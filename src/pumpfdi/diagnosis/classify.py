@@ -81,7 +81,7 @@ class SignedLog(TransformerMixin, BaseEstimator):  # type: ignore[misc]
         return tags
 
 
-def make_fault_classifier(kind: str = "logistic", random_state: int = 0) -> Any:
+def make_fault_classifier(kind: str = "logistic", random_state: int = 0, cv: int = 5) -> Any:
     """The isolation pipeline over residual features.
 
     Parameters
@@ -91,6 +91,8 @@ def make_fault_classifier(kind: str = "logistic", random_state: int = 0) -> Any:
         histogram gradient boosting (``HistGradientBoostingClassifier``).
     random_state : int
         Seed of the calibration folds and of the boosting. [-]
+    cv : int
+        Calibration folds (at most the rows of the smallest class). [-]
 
     Returns
     -------
@@ -111,7 +113,7 @@ def make_fault_classifier(kind: str = "logistic", random_state: int = 0) -> Any:
         base = HistGradientBoostingClassifier(max_iter=150, random_state=random_state)
     else:
         raise ValueError(f"kind must be 'logistic' or 'hgb', got {kind!r}")
-    cv = StratifiedKFold(5, shuffle=True, random_state=random_state)
+    folds = StratifiedKFold(cv, shuffle=True, random_state=random_state)
     return Pipeline(
         [
             ("signed_log", SignedLog()),
@@ -125,7 +127,7 @@ def make_fault_classifier(kind: str = "logistic", random_state: int = 0) -> Any:
                 ),
             ),
             ("scale", StandardScaler()),
-            ("classifier", CalibratedClassifierCV(base, method="sigmoid", cv=cv)),
+            ("classifier", CalibratedClassifierCV(base, method="sigmoid", cv=folds)),
         ]
     )
 

@@ -17,6 +17,13 @@ healthy run exchangeable with the library's healthy runs the false-alarm probabi
 at most ``alpha``, without assuming the statistic is chi-square distributed (it is not: the
 indicator scatter has heavier tails than a Gaussian). With fewer than ``1/alpha - 1`` healthy
 rows no such threshold exists and ``fit`` says so.
+
+The Mahalanobis statistic sees any departure from health, known or not, but a fault that moves
+one indicator out of thirty is diluted in it. The Diagnoser therefore combines it with a
+second, discriminative statistic (the isolation classifier's probability that the run is not
+healthy): each gives a conformal p-value against the healthy rows' out-of-fold statistics, and
+the run is faulty when the smaller of the two is below :func:`combined_threshold`, calibrated
+on the same rows so that the pair keeps the false-alarm rate.
 """
 
 from __future__ import annotations
@@ -85,8 +92,10 @@ class HealthDetector(OutlierMixin, BaseEstimator):  # type: ignore[misc]
         Healthy mean of the residuals (near 0). [-]
     precision_ : ndarray
         Inverse of the shrunk healthy covariance. [-]
+    oof_scores_ : ndarray
+        Out-of-fold statistics of the healthy rows, in row order. [-]
     calibration_scores_ : ndarray
-        Out-of-fold statistics of the healthy rows (sorted). [-]
+        The same, sorted. [-]
     threshold_ : float
         ``d^2`` above which a run is faulty. [-]
     offset_ : float
@@ -139,7 +148,7 @@ class HealthDetector(OutlierMixin, BaseEstimator):  # type: ignore[misc]
             raise ValueError(f"n_splits must be an int >= 2, got {self.n_splits!r}")
         n = x.shape[0]
         if n < 2:
-            raise ValueError(f"HealthDetector needs at least 2 healthy rows, got {n}")
+            raise ValueError(f"HealthDetector needs at least 2 healthy rows, got n_samples={n}")
         scores = np.empty(n)
         if groups is not None and len(np.unique(groups)) >= 2:
             k = min(int(self.n_splits), len(np.unique(groups)))
@@ -150,6 +159,7 @@ class HealthDetector(OutlierMixin, BaseEstimator):  # type: ignore[misc]
             loc, prec = self._cov(x[train])
             scores[test] = self._d2(x[test], loc, prec)
         self.location_, self.precision_ = self._cov(x)
+        self.oof_scores_ = scores
         self.calibration_scores_ = np.sort(scores)
         self.threshold_ = conformal_threshold(scores, a)
         self.offset_ = -self.threshold_
@@ -178,8 +188,39 @@ class HealthDetector(OutlierMixin, BaseEstimator):  # type: ignore[misc]
 
     def p_value(self, X: Any) -> FloatArray:
         """Conformal p-value of each row: ``(1 + #{healthy scores >= d^2}) / (n + 1)``. [-]"""
-        d2 = self.statistic(X)
-        s = self.calibration_scores_
-        above = s.size - np.searchsorted(s, d2, side="left")
-        out: FloatArray = np.asarray((1.0 + above) / (s.size + 1.0), dtype=np.float64)
-        return out
+        return rank_p_value(self.calibration_scores_, self.statistic(X))
+
+
+def rank_p_value(calibration: FloatArray, scores: FloatArray) -> FloatArray:
+    """Conformal p-values of ``scores`` against sorted calibration scores (larger = worse).
+
+    Examples
+    --------
+    >>> rank_p_value(np.array([1.0, 2.0, 3.0]), np.array([0.5, 2.5, 9.0]))
+    array([1.  , 0.5 , 0.25])
+    """
+    above = calibration.size - np.searchsorted(calibration, scores, side="left")
+    out: FloatArray = np.asarray((1.0 + above) / (calibration.size + 1.0), dtype=np.float64)
+    return out
+
+
+def combined_threshold(p_values: FloatArray, alpha: float) -> float:
+    """Threshold of the minimum of several conformal p-values of healthy rows.
+
+    A run is faulty when ``min_k p_k`` falls *below* the returned value: the conformal
+    ``1 - alpha`` threshold of ``-min p`` over the calibration rows (the rank statistic of
+    several detectors combined, Bonferroni-free because it is calibrated on the same rows).
+
+    Parameters
+    ----------
+    p_values : ndarray of shape (n_rows, n_detectors)
+        Each calibration row's p-value under each detector. [-]
+    alpha : float
+        False-alarm rate. [-]
+
+    Returns
+    -------
+    float
+        ``min p`` below which a run is faulty. [-]
+    """
+    return -conformal_threshold(-np.min(p_values, axis=1), alpha)

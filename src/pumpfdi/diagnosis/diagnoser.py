@@ -28,7 +28,9 @@ features that Run has (cached per feature subset) and the methods left out are r
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+import warnings
+from collections.abc import Iterator, Sequence
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 from typing import Any, Final
 
@@ -42,9 +44,14 @@ from pumpfdi.diagnosis.classify import (
     label_of,
     make_fault_classifier,
 )
-from pumpfdi.diagnosis.detect import HealthDetector
+from pumpfdi.diagnosis.detect import HealthDetector, combined_threshold, rank_p_value
 from pumpfdi.diagnosis.novelty import SignatureNovelty
-from pumpfdi.diagnosis.residuals import NominalResiduals, surrogate_error
+from pumpfdi.diagnosis.residuals import (
+    NominalResiduals,
+    condition_folds,
+    inside,
+    surrogate_error,
+)
 from pumpfdi.diagnosis.severity import SeverityRegressor, conformal_halfwidth
 from pumpfdi.errors import InputError
 
@@ -81,6 +88,30 @@ _NON_FEATURE_COLUMNS: Final = frozenset(
         "run_file",
     }
 )  # fmt: skip
+
+
+@contextmanager
+def quiet_nan() -> Iterator[None]:
+    """Silence numpy's warnings on all-NaN slices (a feature a class never gives is NaN)."""
+    with warnings.catch_warnings(), np.errstate(invalid="ignore", divide="ignore"):
+        warnings.simplefilter("ignore", RuntimeWarning)
+        yield
+
+
+def _varies(values: pd.Series, groups: npt.NDArray[Any]) -> bool:
+    """A condition column varies over the library when its condition-group means spread by
+    more than 3 standard errors of a mean (the seed noise of its measurement alone does not
+    make it a condition to interpolate over)."""
+    v = values.to_numpy(dtype=float)
+    if not np.isfinite(v).all():
+        return False
+    df = pd.DataFrame({"v": v, "g": groups})
+    means = df.groupby("g")["v"].mean()
+    if len(means) < 2:
+        return False
+    within = float(df.groupby("g")["v"].std(ddof=1).fillna(0.0).mean())
+    n = float(df.groupby("g").size().mean())
+    return float(means.std(ddof=1)) > 3.0 * within / np.sqrt(n) + 1e-12 * abs(float(v.mean()))
 
 
 def phase_of(column: str) -> str:
@@ -123,6 +154,10 @@ class _Models:
 
     columns: list[str]
     detector: HealthDetector
+    detect_classifier: Any  # uncalibrated isolation twin: P(not healthy) for detection
+    cal_d2: FloatArray  # sorted out-of-fold d2 of the healthy rows
+    cal_c: FloatArray  # sorted out-of-fold P(not healthy) of the healthy rows
+    p_threshold: float  # a run is faulty when min(p_d2, p_c) < this
     classifier: Any
     severity: dict[str, SeverityRegressor]
     pair_extra: dict[str, float]
@@ -172,6 +207,8 @@ class Diagnoser:
     surrogate_bias_: pd.Series | None = None
     surrogate_z_std_: pd.Series | None = None
     separations_: dict[tuple[str, str], list[dict[str, Any]]] = field(default_factory=dict)
+    out_of_condition_: bool = False
+    healthy_spread_: pd.Series | None = None
     _sub: dict[tuple[str, ...], _Models] = field(default_factory=dict, repr=False)
 
     # ------------------------------------------------------------------ fit
@@ -205,44 +242,57 @@ class Diagnoser:
                 f"the library has {int(healthy.sum())} healthy rows; a false-alarm rate of "
                 f"{self.false_alarm_rate:g} needs at least {need}"
             )
+        n_faulty = int((~healthy).sum())
+        need_f = math.ceil(1.0 / self.novelty_rate - 1.0)
+        if n_faulty < need_f:
+            raise InputError(
+                f"the library has {n_faulty} faulty rows; a novelty rate of "
+                f"{self.novelty_rate:g} needs at least {need_f}"
+            )
         h = t[healthy]
+        groups = self._groups(t)
         self.conditions_ = [
-            c
-            for c in CONDITION_COLUMNS
-            if c in t
-            and np.isfinite(h[c]).all()
-            and float(h[c].std()) > 1e-9 * abs(float(h[c].mean()))
+            c for c in CONDITION_COLUMNS if c in t and _varies(h[c], groups[healthy])
         ]
         cands = []
         for c in candidate_features(t):
             v = h[c].to_numpy(dtype=float)
-            if np.isfinite(v).mean() >= 1.0 - MAX_HEALTHY_NAN and np.nanstd(v) > 0.0:
+            ok = np.isfinite(v)
+            if ok.mean() >= 1.0 - MAX_HEALTHY_NAN and np.std(v[ok]) > 0.0:
                 cands.append(c)
         if not cands:
             raise InputError("the library has no feature that its healthy rows give")
         self.candidates_ = cands
-        groups = self._groups(t)
         cols = self.conditions_ + cands
         x_all = t[cols].to_numpy(dtype=float)
         est = NominalResiduals(n_conditions=len(self.conditions_))
         # residuals of every row out-of-condition: the surrogate without the row's condition
         from sklearn.base import clone
-        from sklearn.model_selection import GroupKFold
 
-        z = np.full((len(t), len(cands)), np.nan)
-        k = min(self.n_splits, len(np.unique(groups)))
-        if k >= 2:
-            for train, test in GroupKFold(k).split(x_all, groups=groups):
-                tr = train[healthy[train]]
-                z[test] = clone(est).fit(x_all[tr], groups=groups[tr]).transform(x_all[test])
-        else:
-            z = clone(est).fit(x_all[healthy], groups=groups[healthy]).transform(x_all)
-        self.residuals_ = clone(est).fit(x_all[healthy], groups=groups[healthy])
+        folds = condition_folds(groups)
+        self.out_of_condition_ = bool(folds)
+        fit_groups = groups[healthy] if folds else None
+        self.residuals_ = clone(est).fit(x_all[healthy], groups=fit_groups)
+        # rows no fold predicts by interpolation (too few conditions, or a left-out condition
+        # outside the others' range) keep the full surrogate's residuals
+        z = self.residuals_.transform(x_all)
+        cond = x_all[:, : len(self.conditions_)]
+        for train, test in folds:
+            tr = train[healthy[train]]
+            te = inside(cond, tr, test)
+            if te.size:
+                z[te] = clone(est).fit(x_all[tr], groups=groups[tr]).transform(x_all[te])
         err = surrogate_error(x_all[healthy], groups[healthy], est, self.n_splits)
         self.surrogate_bias_ = pd.Series(err["bias"], index=cands)
         self.surrogate_z_std_ = pd.Series(err["z_std"], index=cands)
         self.table_, self.labels_, self.z_ = t, labels, z
-        self.sensitivity_ = self._sensitivity(t, labels, z, cands)
+        # sensitivity against the healthy rows' actual out-of-condition spread (the 95 %
+        # quantile of |z| over 1.96, at least 1): a heavy-tailed indicator counts for less
+        with quiet_nan():
+            q95 = np.nanquantile(np.abs(z[healthy]), 0.95, axis=0)
+        self.healthy_spread_ = pd.Series(np.fmax(np.nan_to_num(q95 / 1.96, nan=1.0), 1.0),
+                                         index=cands)  # fmt: skip
+        self.sensitivity_ = self._sensitivity(t, labels, z, cands) / self.healthy_spread_
         self.features_ = [c for c in cands if self.sensitivity_[c] >= self.min_sensitivity]
         if not self.features_:
             raise InputError(
@@ -271,7 +321,7 @@ class Diagnoser:
                 continue
             rows = labels == lb
             top = rows & (sev >= np.nanmax(sev[rows]) - 1e-9)
-            with np.errstate(invalid="ignore"):
+            with quiet_nan():
                 med = np.abs(np.nanmedian(z[top], axis=0))
             best = np.fmax(best, np.nan_to_num(med))
         return pd.Series(best, index=cands)
@@ -290,7 +340,7 @@ class Diagnoser:
         for lb in singles:
             rows = (labels == lb) & (sev >= 0.45)
             zz = np.arcsinh(z[rows] / 3.0)
-            with np.errstate(invalid="ignore"):
+            with quiet_nan():
                 stats[lb] = (np.nanmean(zz, axis=0), np.nanvar(zz, axis=0))
         out: dict[tuple[str, str], list[dict[str, Any]]] = {}
         for i, a in enumerate(singles):
@@ -339,8 +389,20 @@ class Diagnoser:
         detector = HealthDetector(self.false_alarm_rate, self.n_splits).fit(
             zh, groups=groups[healthy]
         )
-        clf = make_fault_classifier(self.classifier).fit(z, labels)
-        confusion, fault_groups = self._confusion(z, labels, groups)
+        _, counts = np.unique(labels, return_counts=True)
+        folds = int(min(self.n_splits, max(2, counts.min())))
+        trainable = np.isin(labels, np.unique(labels)[counts >= folds])
+        clf = make_fault_classifier(self.classifier, cv=folds).fit(z[trainable], labels[trainable])
+        confusion, fault_groups, p_not_healthy, det_clf = self._confusion(z, labels, groups)
+        cal_d2 = np.sort(detector.oof_scores_)
+        cal_c = np.sort(p_not_healthy[healthy])
+        p_cal = np.column_stack(
+            [
+                rank_p_value(cal_d2, detector.oof_scores_),
+                rank_p_value(cal_c, p_not_healthy[healthy]),
+            ]
+        )
+        p_threshold = combined_threshold(p_cal, self.false_alarm_rate)
         severity: dict[str, SeverityRegressor] = {}
         sev1 = t["severity_1"].to_numpy(dtype=float)
         sev2 = (
@@ -373,27 +435,36 @@ class Diagnoser:
         novelty = None
         if faulty.sum() >= 3:
             novelty = SignatureNovelty(self.novelty_rate, n_splits=self.n_splits).fit(
-                z[faulty], groups=groups[faulty]
+                z[faulty], labels[faulty], groups=groups[faulty], severity=sev1[faulty]
             )
-        models = _Models(list(columns), detector, clf, severity, pair_extra, novelty,
+        models = _Models(list(columns), detector, det_clf, cal_d2, cal_c, p_threshold, clf,
+                         severity, pair_extra, novelty,
                          fault_groups, confusion)  # fmt: skip
         self._sub[columns] = models
         return models
 
     def _confusion(
         self, z: FloatArray, labels: npt.NDArray[np.str_], groups: npt.NDArray[Any]
-    ) -> tuple[pd.DataFrame, list[list[str]]]:
-        """Out-of-condition confusion of the isolation step (an uncalibrated, faster twin of
-        the classifier) and the groups of faults it confuses."""
+    ) -> tuple[pd.DataFrame, list[list[str]], FloatArray, Any]:
+        """Out-of-condition probabilities of an uncalibrated, faster twin of the isolation
+        classifier: its confusion matrix, the groups of faults it confuses, each row's
+        out-of-fold probability of not being healthy, and the twin fitted on every row."""
+        from sklearn.base import clone
         from sklearn.model_selection import GroupKFold, cross_val_predict
 
         pipe = make_fault_classifier(self.classifier)
-        pipe.steps[-1] = ("classifier", pipe.steps[-1][1].estimator)
+        pipe.steps[-1] = ("classifier", pipe.steps[-1][1].estimator)  # no calibration here
         k = min(self.n_splits, len(np.unique(groups)))
+        fitted = clone(pipe).fit(z, labels)
+        classes_fit = list(fitted.classes_)
         if k < 2:
-            pred = pipe.fit(z, labels).predict(z)
+            proba = fitted.predict_proba(z)
         else:
-            pred = cross_val_predict(pipe, z, labels, groups=groups, cv=GroupKFold(k))
+            proba = cross_val_predict(
+                pipe, z, labels, groups=groups, cv=GroupKFold(k), method="predict_proba"
+            )
+        pred = np.asarray(classes_fit)[np.argmax(proba, axis=1)]
+        p_not = 1.0 - proba[:, classes_fit.index(HEALTHY)]
         classes = sorted(set(labels))
         conf = pd.crosstab(
             pd.Series(labels, name="true"), pd.Series(pred, name="predicted"), normalize="index"
@@ -414,7 +485,8 @@ class Diagnoser:
         members: dict[str, list[str]] = {}
         for c in parent:
             members.setdefault(find(c), []).append(c)
-        return conf, sorted(sorted(g) for g in members.values() if len(g) > 1)
+        groups_out = sorted(sorted(g) for g in members.values() if len(g) > 1)
+        return conf, groups_out, p_not, fitted
 
     # ------------------------------------------------------------------ predict
     def residual_frame(self, rows: pd.DataFrame) -> pd.DataFrame:
@@ -444,10 +516,18 @@ class Diagnoser:
     def scores(self, z: FloatArray, models: _Models) -> dict[str, Any]:
         """Detector, novelty and classifier outputs for residual rows ``z`` (n, columns)."""
         zz = np.nan_to_num(z, nan=0.0)
+        d2 = models.detector.statistic(zz)
+        dc = models.detect_classifier
+        c = 1.0 - dc.predict_proba(z)[:, list(dc.classes_).index(HEALTHY)]
+        p_d, p_c = rank_p_value(models.cal_d2, d2), rank_p_value(models.cal_c, c)
+        p = np.minimum(p_d, p_c)
         out: dict[str, Any] = {
-            "statistic": models.detector.statistic(zz),
-            "p_value": models.detector.p_value(zz),
-            "faulty": models.detector.predict(zz) < 0,
+            "statistic": d2,
+            "p_value": p,
+            "p_mahalanobis": p_d,
+            "p_classifier": p_c,
+            "p_not_healthy": c,
+            "faulty": p < models.p_threshold,
             "proba": models.classifier.predict_proba(z),
             "classes": list(models.classifier.classes_),
         }
@@ -515,6 +595,6 @@ class Diagnoser:
             near = levels[np.argmin(np.abs(levels - severity))]
             rows = rows & (np.abs(sev - near) < 1e-9)
         idx = [self.candidates_.index(c) for c in columns]
-        with np.errstate(invalid="ignore"):
+        with quiet_nan():
             med = np.nanmedian(self.z_[rows][:, idx], axis=0)
         return {c: float(v) for c, v in zip(columns, med, strict=True)}

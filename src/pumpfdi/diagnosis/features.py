@@ -142,8 +142,9 @@ def condition_features(run: Run, pump: Any) -> dict[str, float]:
 
     rho = math.nan
     charge = charge_pressure_pa(run)
-    if "temp_fluid_k" in run.data.columns and math.isfinite(charge):
-        temp = float(np.nanmedian(run["temp_fluid_k"]))
+    if "temp_fluid_k" in run.data.columns and math.isfinite(charge) and len(run.data):
+        tk = run["temp_fluid_k"]
+        temp = float(np.median(tk[np.isfinite(tk)])) if np.isfinite(tk).any() else math.nan
         fl = fluid_properties(pump.fluid.name)
         rho_ref = pump.fluid.density_kg_m3 or fl.density_ref_kg_m3
         p_ref = 101325.0  # reference pressure of the FLUIDS registry data: 1 atm

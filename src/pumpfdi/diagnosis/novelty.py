@@ -1,19 +1,24 @@
-"""Novelty (a run unlike every library entry -> ``unknown``) and the nearest signatures.
+"""Novelty (a run unlike every library fault -> ``unknown``) and the nearest signatures.
 
-:class:`SignatureNovelty` is a scikit-learn outlier detector (+1 known, -1 novel) on the
-compressed residuals (``asinh(z / 3)``) of the library's *faulty* rows. Its statistic is the
-distance to the nearest library row divided by the typical spacing of the library there: the
-mean distance of that nearest row to its own ``k`` nearest neighbours (a local-density ratio,
-as the local outlier factor of Breunig et al., "LOF: identifying density-based local
-outliers", SIGMOD 2000, doi:10.1145/342009.335388, with a single reference neighbour). A run
-of a known fault at an unseen severity or condition falls between library rows of that fault
-(ratio about 1); a fault the library lacks points its residuals in a direction no library
-fault takes, far from every row compared with their spacing.
+:class:`SignatureNovelty` is a scikit-learn outlier detector (+1 known, -1 novel) built on the
+structured-residual idea of model-based FDI (``003_d91e7a90c08e2f43.txt`` sec. 1.2: each fault
+has its signature; Gertler, *Fault Detection and Diagnosis in Engineering Systems*, Marcel
+Dekker 1998, ch. 6-7): each library class (a single fault, or a pair) is a **signature curve**
+in the space of compressed residuals ``u = asinh(z / 3)``: the polyline from the healthy origin
+through the class's median residual vector at each of its severity levels. A run of a known
+fault at any severity or condition lies near its fault's curve; a fault the library lacks
+moves the residuals in a direction no curve takes.
 
-The threshold is conformal like the detector's (:mod:`pumpfdi.diagnosis.detect`): the ratios
-of the library's own faulty rows computed without the rows of their operating condition
-(``GroupKFold``), and the ``ceil((n + 1)(1 - alpha))``-th smallest of them, so a run of a
-known fault is called unknown with probability about ``alpha``.
+The score of a run is its distance to the nearest curve (the last segment extended by half
+its length, for severities a little beyond the library's), each residual divided by the
+pooled within-level scatter of ``u`` (how far rows of one class and severity spread over
+conditions and noise seeds), floored at the healthy scatter (``z`` = 1 sigma, ``u`` = 1/3).
+
+The threshold is conformal, like the detector's (:mod:`pumpfdi.diagnosis.detect`): the
+scores of the library's own faulty rows with the curves rebuilt without their operating
+condition (``groups``), and the ``ceil((n + 1)(1 - alpha))``-th smallest, so a known fault's
+run is called unknown with probability about ``alpha`` (for runs like the library's: at
+severities between the library's levels the curve's chords add a little distance).
 
 :meth:`SignatureNovelty.nearest` returns the nearest library rows (the explanation).
 """
@@ -31,11 +36,52 @@ from pumpfdi.diagnosis.classify import COMPRESS_SCALE
 from pumpfdi.diagnosis.detect import conformal_threshold
 
 FloatArray = npt.NDArray[np.float64]
+#: Extension of a curve's last segment beyond its largest severity (fraction of its length).
+EXTEND: float = 0.5
 
 
 def _compress(x: FloatArray) -> FloatArray:
     out: FloatArray = np.nan_to_num(np.arcsinh(x / COMPRESS_SCALE), nan=0.0)
     return out
+
+
+def _curves(
+    u: FloatArray, labels: npt.NDArray[Any], severity: FloatArray
+) -> tuple[list[FloatArray], FloatArray]:
+    """Polyline nodes per class (origin first) and the pooled within-level scatter."""
+    curves, dev = [], []
+    for lb in np.unique(labels):
+        rows = labels == lb
+        nodes = [np.zeros(u.shape[1])]
+        for s in np.unique(severity[rows]):
+            lvl = rows & (severity == s)
+            med = np.median(u[lvl], axis=0)
+            nodes.append(med)
+            dev.append(u[lvl] - med)
+        curves.append(np.asarray(nodes))
+    d = np.vstack(dev) if dev else np.zeros((1, u.shape[1]))
+    scale = 1.4826 * np.median(np.abs(d), axis=0)  # robust standard deviation
+    # no signature is known better than the healthy scatter: z ~ 1 sigma is u ~ 1/3
+    return curves, np.maximum(scale, 1.0 / COMPRESS_SCALE)
+
+
+def _distance(p: FloatArray, curves: list[FloatArray], scale: FloatArray) -> FloatArray:
+    """Whitened distance of each row of ``p`` to the nearest curve."""
+    q = p / scale
+    best = np.full(p.shape[0], np.inf)
+    for nodes in curves:
+        w = nodes / scale
+        for i in range(len(w) - 1):
+            a, b = w[i], w[i + 1]
+            ab = b - a
+            den = float(ab @ ab)
+            hi = 1.0 + EXTEND if i == len(w) - 2 else 1.0
+            t = np.clip(((q - a) @ ab) / den, 0.0, hi) if den > 0.0 else np.zeros(len(q))
+            d = np.linalg.norm(q - (a + t[:, None] * ab), axis=1)
+            best = np.minimum(best, d)
+        if len(w) == 1:
+            best = np.minimum(best, np.linalg.norm(q - w[0], axis=1))
+    return best
 
 
 class SignatureNovelty(OutlierMixin, BaseEstimator):  # type: ignore[misc]
@@ -45,56 +91,44 @@ class SignatureNovelty(OutlierMixin, BaseEstimator):  # type: ignore[misc]
     ----------
     novelty_rate : float
         Probability of calling a known fault's run novel, in (0, 1). [-]
-    n_neighbors : int
-        Neighbours that define the library's local spacing. [-]
     n_splits : int
-        Folds of the out-of-fold ratios. [-]
+        Folds of the out-of-condition scores when no groups are given. [-]
 
     Attributes
     ----------
+    curves_ : list of ndarray
+        Nodes of each class's signature curve (compressed residuals, origin first). [-]
+    scale_ : ndarray
+        Pooled within-level scatter of the compressed residuals. [-]
     library_ : ndarray
-        Compressed residuals of the library rows. [-]
-    spacing_ : ndarray
-        Mean distance of each library row to its ``n_neighbors`` nearest rows. [-]
+        Compressed residuals of the library rows (for :meth:`nearest`). [-]
+    calibration_scores_ : ndarray
+        Out-of-condition scores of the library rows (sorted). [-]
     threshold_ : float
-        Ratio above which a run is novel. [-]
+        Score above which a run is novel. [-]
     offset_ : float
         ``-threshold_``. [-]
     """
 
-    def __init__(self, novelty_rate: float = 0.02, n_neighbors: int = 5, n_splits: int = 5) -> None:
+    def __init__(self, novelty_rate: float = 0.02, n_splits: int = 5) -> None:
         self.novelty_rate = novelty_rate
-        self.n_neighbors = n_neighbors
         self.n_splits = n_splits
 
-    @staticmethod
-    def _index(lib: FloatArray, k: int) -> tuple[Any, FloatArray]:
-        from sklearn.neighbors import NearestNeighbors
-
-        kk = min(k + 1, lib.shape[0])
-        nn = NearestNeighbors(n_neighbors=kk).fit(lib)
-        d, _ = nn.kneighbors(lib)
-        spacing = d[:, 1:].mean(axis=1) if kk > 1 else np.ones(lib.shape[0])
-        floor = max(float(np.median(spacing)) * 1e-3, 1e-12)
-        return nn, np.maximum(spacing, floor)
-
-    @staticmethod
-    def _ratio(nn: Any, spacing: FloatArray, q: FloatArray) -> tuple[FloatArray, FloatArray]:
-        d, idx = nn.kneighbors(q, n_neighbors=1)
-        out: FloatArray = d[:, 0] / spacing[idx[:, 0]]
-        return out, idx[:, 0]
-
-    def fit(self, X: Any, y: Any = None, groups: Any = None) -> SignatureNovelty:
+    def fit(
+        self, X: Any, y: Any = None, groups: Any = None, severity: Any = None
+    ) -> SignatureNovelty:
         """Fit on the residual features of the library's faulty rows.
 
         Parameters
         ----------
         X : array-like of shape (n_samples, n_features)
             Residual features (NaN read as the healthy 0). [-]
-        y : ignored
-            Present for the scikit-learn API.
+        y : array-like of shape (n_samples,) or None
+            Class label of each row (``None``: one class).
         groups : array-like or None
-            Operating-condition labels of the rows (whole conditions left out).
+            Operating-condition labels (whole conditions left out for the threshold).
+        severity : array-like or None
+            Severity of each row (its curve node); ``None``: one node per class. [-]
 
         Returns
         -------
@@ -106,42 +140,45 @@ class SignatureNovelty(OutlierMixin, BaseEstimator):  # type: ignore[misc]
         x = validate_data(self, X, dtype=np.float64, ensure_all_finite="allow-nan")
         if not 0.0 < float(self.novelty_rate) < 1.0:
             raise ValueError(f"novelty_rate must be in (0, 1), got {self.novelty_rate!r}")
-        if not (isinstance(self.n_neighbors, (int, np.integer)) and self.n_neighbors >= 1):
-            raise ValueError(f"n_neighbors must be an int >= 1, got {self.n_neighbors!r}")
-        lib = _compress(x)
-        n = lib.shape[0]
+        n = x.shape[0]
         if n < 3:
-            raise ValueError(f"SignatureNovelty needs at least 3 rows, got {n}")
-        ratios = np.empty(n)
+            raise ValueError(f"SignatureNovelty needs at least 3 rows, got n_samples={n}")
+        u = _compress(x)
+        labels = np.zeros(n, dtype=int) if y is None else np.asarray(y)
+        sev = np.ones(n) if severity is None else np.asarray(severity, dtype=np.float64)
+        scores = np.empty(n)
         if groups is not None and len(np.unique(groups)) >= 2:
-            k = min(int(self.n_splits), len(np.unique(groups)))
-            split = GroupKFold(k).split(lib, groups=np.asarray(groups))
+            k = min(max(int(self.n_splits), 2), len(np.unique(groups)))
+            split = GroupKFold(k).split(u, groups=np.asarray(groups))
         else:
-            split = KFold(min(int(self.n_splits), n), shuffle=True, random_state=0).split(lib)
+            split = KFold(min(max(int(self.n_splits), 2), n), shuffle=True, random_state=0).split(u)
         for train, test in split:
-            nn, spacing = self._index(lib[train], int(self.n_neighbors))
-            ratios[test], _ = self._ratio(nn, spacing, lib[test])
-        self.calibration_scores_ = np.sort(ratios)
-        self.threshold_ = conformal_threshold(ratios, float(self.novelty_rate))
+            curves, scale = _curves(u[train], labels[train], sev[train])
+            scores[test] = _distance(u[test], curves, scale)
+        self.calibration_scores_ = np.sort(scores)
+        self.threshold_ = conformal_threshold(scores, float(self.novelty_rate))
         self.offset_ = -self.threshold_
-        self.library_ = lib
-        self.nn_, self.spacing_ = self._index(lib, int(self.n_neighbors))
+        self.curves_, self.scale_ = _curves(u, labels, sev)
+        self.library_ = u
         return self
 
-    def ratio(self, X: Any) -> FloatArray:
-        """Nearest-row distance over the library's local spacing. [-]"""
+    def novelty_score(self, X: Any) -> FloatArray:
+        """Whitened distance of each run to the nearest signature curve. [-]"""
         check_is_fitted(self)
         x = validate_data(self, X, dtype=np.float64, ensure_all_finite="allow-nan", reset=False)
-        r, _ = self._ratio(self.nn_, self.spacing_, _compress(x))
-        return r
+        return _distance(_compress(x), self.curves_, self.scale_)
+
+    def ratio(self, X: Any) -> FloatArray:
+        """The score (name kept for the Diagnosis's ``novelty.ratio``). [-]"""
+        return self.novelty_score(X)
 
     def score_samples(self, X: Any) -> FloatArray:
-        """``-ratio`` (higher is more like the library). [-]"""
-        out: FloatArray = -self.ratio(X)
+        """``-score`` (higher is more like the library). [-]"""
+        out: FloatArray = -self.novelty_score(X)
         return out
 
     def decision_function(self, X: Any) -> FloatArray:
-        """``threshold - ratio``: negative for a novel run. [-]"""
+        """``threshold - score``: negative for a novel run. [-]"""
         out: FloatArray = self.score_samples(X) - self.offset_
         return out
 
@@ -151,11 +188,15 @@ class SignatureNovelty(OutlierMixin, BaseEstimator):  # type: ignore[misc]
         return out
 
     def nearest(self, X: Any, k: int = 3) -> tuple[FloatArray, npt.NDArray[np.int64]]:
-        """Distances and indices of the ``k`` nearest library rows of each run. [-]"""
+        """Whitened distances and indices of the ``k`` nearest library rows of each run."""
         check_is_fitted(self)
         x = validate_data(self, X, dtype=np.float64, ensure_all_finite="allow-nan", reset=False)
-        d, idx = self.nn_.kneighbors(_compress(x), n_neighbors=min(k, self.library_.shape[0]))
-        return d, idx
+        q = _compress(x) / self.scale_
+        lib = self.library_ / self.scale_
+        d = np.linalg.norm(q[:, None, :] - lib[None, :, :], axis=2)
+        kk = min(k, lib.shape[0])
+        idx = np.argsort(d, axis=1)[:, :kk]
+        return np.take_along_axis(d, idx, axis=1), idx
 
     def __sklearn_tags__(self) -> Any:
         tags = super().__sklearn_tags__()

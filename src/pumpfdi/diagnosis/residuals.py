@@ -170,12 +170,17 @@ class NominalResiduals(TransformerMixin, BaseEstimator):  # type: ignore[misc]
         """
         x = validate_data(self, X, dtype=np.float64, ensure_all_finite="allow-nan")
         self._check_params(x.shape[1])
-        if x.shape[0] < 2:
-            raise ValueError(f"NominalResiduals needs at least 2 healthy rows, got {x.shape[0]}")
         k = self.n_conditions
+        keep = np.isfinite(x[:, :k]).all(axis=1)  # a row without its condition cannot be used
+        if groups is not None:
+            groups = np.asarray(groups)[keep]
+        x = x[keep]
+        if x.shape[0] < 2:
+            raise ValueError(
+                "NominalResiduals needs at least 2 healthy rows with finite conditions, got "
+                f"n_samples={x.shape[0]}"
+            )
         c_raw = x[:, :k]
-        if not np.isfinite(c_raw).all():
-            raise ValueError("the condition columns of the healthy rows must be finite")
         self.cond_mean_ = c_raw.mean(axis=0)
         spread = c_raw.std(axis=0)
         self.cond_scale_ = np.where(spread > 0.0, spread, 1.0)
@@ -197,7 +202,7 @@ class NominalResiduals(TransformerMixin, BaseEstimator):  # type: ignore[misc]
         a_scale = _design(c, int(self.scale_degree)) if k else np.ones((x.shape[0], 1))
         degrees = list(range(1, int(self.degree) + 1)) if k else [0]
         designs = {d: _design(c, d) if k else np.ones((x.shape[0], 1)) for d in degrees}
-        folds = self._folds(x.shape[0], groups)
+        folds = [(tr, inside(c_raw, tr, te)) for tr, te in self._folds(x.shape[0], groups)]
         n_mean = designs[max(degrees)].shape[1]
         self.mean_coef_ = np.zeros((n_mean, n_ind))
         self.scale_coef_ = np.zeros((a_scale.shape[1], n_ind))
@@ -257,16 +262,23 @@ class NominalResiduals(TransformerMixin, BaseEstimator):  # type: ignore[misc]
 
         g = np.asarray(groups)
         k = min(5, len(np.unique(g)))
-        return list(GroupKFold(k).split(np.zeros(n), groups=g)) if k >= 2 else []
+        return list(GroupKFold(k).split(np.zeros(n), groups=g)) if k >= MIN_CONDITIONS else []
 
     def _models(self, x: FloatArray) -> tuple[FloatArray, FloatArray]:
+        ok = np.isfinite(x[:, : self.n_conditions]).all(axis=1)
+        if not ok.all():  # rows without a condition get no nominal value
+            n_ind = self.mean_coef_.shape[1]
+            mu, sigma = np.full((x.shape[0], n_ind), np.nan), np.full((x.shape[0], n_ind), np.nan)
+            if ok.any():
+                mu[ok], sigma[ok] = self._models(x[ok])
+            return mu, sigma
         k = self.n_conditions
         c = self._cond(x)
         a_mean = _design(c, int(self.degree)) if k else np.ones((x.shape[0], 1))
         a_scale = _design(c, int(self.scale_degree)) if k else np.ones((x.shape[0], 1))
         mu: FloatArray = a_mean @ self.mean_coef_
         sigma: FloatArray = np.maximum(
-            np.exp(0.5 * (a_scale @ self.scale_coef_)), self.sigma_floor_
+            np.exp(np.clip(0.5 * (a_scale @ self.scale_coef_), -300.0, 300.0)), self.sigma_floor_
         )
         return mu, sigma
 
@@ -323,14 +335,47 @@ class NominalResiduals(TransformerMixin, BaseEstimator):  # type: ignore[misc]
         return tags
 
 
+#: Fewest operating conditions for out-of-condition estimates: a left-out condition's
+#: surrogate is itself fitted out-of-condition on the others (nested), which needs enough of
+#: them (assumed; with fewer, every estimate is in-sample and a Run at a condition the library
+#: lacks meets the surrogate's unmeasured interpolation error).
+MIN_CONDITIONS: Final = 8
+
+
+def inside(cond: FloatArray, train: Any, test: Any) -> Any:
+    """The rows of ``test`` whose condition lies within the range of the ``train`` rows in
+    every condition column (predicting them interpolates; the others would extrapolate)."""
+    if cond.shape[1] == 0:
+        return test
+    lo, hi = cond[train].min(axis=0), cond[train].max(axis=0)
+    tol = 1e-9 * np.maximum(np.abs(hi), 1.0)
+    ok = np.all((cond[test] >= lo - tol) & (cond[test] <= hi + tol), axis=1)
+    return test[ok]
+
+
+def condition_folds(groups: Any) -> list[tuple[Any, Any]]:
+    """Folds that leave whole conditions out: one at a time up to 30 conditions
+    (``LeaveOneGroupOut``), else 10 folds (``GroupKFold``). Empty below :data:`MIN_CONDITIONS`."""
+    from sklearn.model_selection import GroupKFold, LeaveOneGroupOut
+
+    g = np.asarray(groups)
+    n = len(np.unique(g))
+    if n < MIN_CONDITIONS:
+        return []
+    split = LeaveOneGroupOut() if n <= 30 else GroupKFold(10)
+    return list(split.split(np.zeros(len(g)), groups=g))
+
+
 def surrogate_error(
     X: Any, groups: Any, estimator: NominalResiduals, n_splits: int = 5
 ) -> dict[str, FloatArray]:
     """Out-of-condition error of the nominal surrogate, against the healthy scatter.
 
     Each group (an operating condition with its noise seeds) is predicted by a surrogate
-    fitted without it (``GroupKFold``), so the error is that of interpolating to an unseen
-    condition, the situation of a diagnosed Run.
+    fitted without it (:func:`condition_folds`), so the error is that of interpolating to an
+    unseen condition, the situation of a diagnosed Run (NaN with fewer than
+    :data:`MIN_CONDITIONS` conditions, and for a condition outside the range of the others:
+    leaving it out would measure extrapolation).
 
     Parameters
     ----------
@@ -341,7 +386,7 @@ def surrogate_error(
     estimator : NominalResiduals
         Unfitted surrogate (cloned per fold).
     n_splits : int
-        Folds (at most the number of groups). [-]
+        Unused (kept for call compatibility). [-]
 
     Returns
     -------
@@ -353,14 +398,15 @@ def surrogate_error(
         surrogate and scatter model are right) [-].
     """
     from sklearn.base import clone
-    from sklearn.model_selection import GroupKFold
 
     x = np.asarray(X, dtype=np.float64)
     g = np.asarray(groups)
-    k = min(n_splits, len(np.unique(g)))
     z = np.full((x.shape[0], x.shape[1] - estimator.n_conditions), np.nan)
-    for train, test in GroupKFold(k).split(x, groups=g):
-        z[test] = clone(estimator).fit(x[train], groups=g[train]).transform(x[test])
+    cond = x[:, : estimator.n_conditions]
+    for train, test in condition_folds(g):
+        test = inside(cond, train, test)  # a left-out edge condition would extrapolate
+        if test.size:
+            z[test] = clone(estimator).fit(x[train], groups=g[train]).transform(x[test])
     bias = []
     for j in range(z.shape[1]):
         means, counts = [], []
@@ -373,6 +419,8 @@ def surrogate_error(
         m, n = np.asarray(means), np.asarray(counts)
         # the mean of n unit-variance residuals carries 1/n of noise variance: remove it
         bias.append(math.sqrt(max(float(np.mean(m**2 - 1.0 / n)), 0.0)) if m.size else math.nan)
-    with np.errstate(invalid="ignore"):
-        z_std = np.nanstd(z, axis=0)
+    n_ok = np.isfinite(z).sum(axis=0)
+    z_std = np.full(z.shape[1], np.nan)
+    for j in np.flatnonzero(n_ok >= 2):
+        z_std[j] = float(np.std(z[np.isfinite(z[:, j]), j]))
     return {"z_oof": z, "bias": np.asarray(bias), "z_std": z_std}

@@ -92,15 +92,28 @@ class SeverityRegressor(RegressorMixin, BaseEstimator):  # type: ignore[misc]
         out: FloatArray = (v - self.center_) / self.scale_
         return out
 
-    def _fit_core(self, x: FloatArray, y: FloatArray) -> Any:
+    def _fit_core(self, x: FloatArray, y: FloatArray, kernel: Any = None) -> Any:
+        """A GP on the rows; ``kernel`` given: its hyper-parameters are kept (no search)."""
         from sklearn.gaussian_process import GaussianProcessRegressor
         from sklearn.gaussian_process.kernels import RBF, ConstantKernel, WhiteKernel
 
-        kernel = ConstantKernel(0.1, (1e-3, 1e2)) * RBF(2.0, (0.1, 1e2)) + WhiteKernel(
-            1e-3, (1e-6, 1e-1)
+        fixed = kernel is not None
+        if kernel is None:
+            kernel = ConstantKernel(0.1, (1e-3, 1e2)) * RBF(2.0, (0.1, 1e2)) + WhiteKernel(
+                1e-3, (1e-6, 1e-1)
+            )
+        import warnings
+
+        from sklearn.exceptions import ConvergenceWarning
+
+        gp = GaussianProcessRegressor(
+            kernel, normalize_y=True, random_state=0, optimizer=None if fixed else "fmin_l_bfgs_b"
         )
-        gp = GaussianProcessRegressor(kernel, normalize_y=True, random_state=0)
-        gp.fit(self._prep(x), y)
+        with warnings.catch_warnings():
+            # a hyper-parameter at its bound (e.g. no noise left on a clean signature) is a
+            # valid fit inside the assumed kernel ranges, not a failure
+            warnings.simplefilter("ignore", ConvergenceWarning)
+            gp.fit(self._prep(x), y)
         return gp
 
     def fit(self, X: Any, y: Any) -> SeverityRegressor:
@@ -130,21 +143,27 @@ class SeverityRegressor(RegressorMixin, BaseEstimator):  # type: ignore[misc]
         corr = np.array([_spearman(x[:, j], yv) for j in range(x.shape[1])])
         self.columns_ = np.sort(np.argsort(-corr, kind="stable")[: int(self.n_features)])
         v = np.arcsinh(x[:, self.columns_] / COMPRESS_SCALE)
-        with np.errstate(invalid="ignore"):
+        import warnings
+
+        with warnings.catch_warnings(), np.errstate(invalid="ignore"):
+            warnings.simplefilter("ignore", RuntimeWarning)  # an all-NaN column: centre 0
             center = np.nanmean(np.where(np.isfinite(v), v, np.nan), axis=0)
             scale = np.nanstd(np.where(np.isfinite(v), v, np.nan), axis=0)
         self.center_ = np.nan_to_num(center)
         self.scale_ = np.where(np.isfinite(scale) & (scale > 0.0), scale, 1.0)
         n = x.shape[0]
+        self.gp_ = self._fit_core(x, yv)
         errors = np.full(n, np.nan)
         k = min(int(self.n_splits), n)
         if k >= 2 and n >= 4:
+            # the folds refit the GP with the kernel hyper-parameters of the full fit (chosen
+            # by marginal likelihood on all rows, not by these errors): 6x cheaper than a
+            # search per fold, at the price of a slightly optimistic interval
             for train, test in KFold(k, shuffle=True, random_state=0).split(x):
-                gp = self._fit_core(x[train], yv[train])
+                gp = self._fit_core(x[train], yv[train], self.gp_.kernel_)
                 errors[test] = np.abs(gp.predict(self._prep(x[test])) - yv[test])
         self.oof_abs_error_ = errors
         self.halfwidth_ = conformal_halfwidth(errors, float(self.coverage))
-        self.gp_ = self._fit_core(x, yv)
         return self
 
     def predict(self, X: Any) -> FloatArray:

@@ -1,0 +1,76 @@
+"""A tiny diagnosis library and a few pre-flight runs, built once per test session.
+
+Small on purpose (CI, STYLE.md 8): 3 faults at 2 severities, 3 fluid temperatures, 8 healthy
+noise seeds per temperature (24 healthy rows: enough for a 5 % false-alarm threshold, which
+needs 19), 42 pre-flight cases of 0.5 s. With fewer than 8 conditions the diagnoser cannot
+measure its surrogate's interpolation error (residuals.MIN_CONDITIONS), so the test runs are
+at a library temperature (50 degC) with unseen noise seeds. The shipped library is 40x larger; these tests
+check behaviour (states, keys, errors, round trips), the accuracy benchmark checks numbers.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import pytest
+
+FAULTS = ("bearing_degradation", "distribution_plate_wear", "pressure_sensor_bias")
+RATE = 0.05  # false-alarm rate of these tests: 24 healthy rows cannot set 1 %
+NOVELTY = 0.1  # 18 faulty rows: a conformal novelty rate needs >= 1/rate - 1 of them
+
+
+@dataclass
+class Tiny:
+    lib: Path
+    healthy: Any  # Run
+    bearing: Any  # Run: bearing_degradation at 0.8
+    options: Any
+
+
+def _run(temp_c: float, seed: int, faults: list[tuple[str, float]]) -> Any:
+    import pumpfdi
+    from pumpfdi.faults import FaultInstance, apply_faults, apply_sensor_faults, fault_records
+
+    specs = pumpfdi.load_faults()
+    inst = [FaultInstance(specs[f], s) for f, s in faults]
+    pump = pumpfdi.load_pump("eha-mbd7")
+    run = pumpfdi.simulate(
+        apply_faults(pump, inst), "preflight", temp_k=273.15 + temp_c, seed=seed,
+        faults=fault_records(inst),
+    )  # fmt: skip
+    return apply_sensor_faults(run, inst)
+
+
+@pytest.fixture(scope="session")
+def tiny(tmp_path_factory: pytest.TempPathFactory) -> Tiny:
+    from pumpfdi.diagnosis import DiagnosisOptions
+    from pumpfdi.diagnosis.features import feature_blocks
+    from pumpfdi.signatures.build import build_library
+    from pumpfdi.signatures.sweep import SweepDesign
+
+    root = tmp_path_factory.mktemp("diag")
+    design = SweepDesign(
+        faults=FAULTS,
+        severities=(0.5, 1.0),
+        seeds=(0,),
+        nominal_seeds=tuple(range(8)),
+        conditions=({"temp_k": 308.15}, {"temp_k": 323.15}, {"temp_k": 338.15}),
+        features=("conditions",),
+    )
+    lib = root / "lib"
+    report = build_library(design, lib, workers=2, progress=False, feature_hooks=feature_blocks())
+    assert report.complete
+    return Tiny(
+        lib=lib,
+        healthy=_run(50.0, 77, []),
+        bearing=_run(50.0, 78, [("bearing_degradation", 0.8)]),
+        options=DiagnosisOptions(false_alarm_rate=RATE, novelty_rate=NOVELTY),
+    )
+
+
+@pytest.fixture(autouse=True)
+def _private_cache(tmp_path_factory: pytest.TempPathFactory, monkeypatch: pytest.MonkeyPatch) -> None:
+    """Diagnoser fits are cached on disk: in a temporary folder, never the user's home."""
+    monkeypatch.setenv("PUMPFDI_CACHE_DIR", str(tmp_path_factory.getbasetemp() / "cache"))

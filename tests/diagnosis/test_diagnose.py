@@ -1,0 +1,183 @@
+"""``pumpfdi.diagnose`` and ``pumpfdi diagnose`` on a tiny library (behaviour, keys, errors).
+
+The numbers that matter (false alarms, detection, isolation, severity error) come from the
+accuracy benchmark on the shipped library (benchmarks/bench_diagnosis.py); here the library
+is tiny and the checks are about behaviour: a clear fault is found and sized, a healthy run is
+healthy, the JSON keys are stable, bad input is one line, replayed logs agree with the Run.
+"""
+
+from __future__ import annotations
+
+import json
+import shutil
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+
+import pumpfdi
+from pumpfdi.cli import main
+from pumpfdi.errors import InputError
+from pumpfdi.run import Run
+
+pytestmark = pytest.mark.slow  # builds a 42-case library once per session (about a minute)
+
+
+def test_healthy_run_with_an_unseen_noise_seed_is_healthy(tiny) -> None:
+    d = pumpfdi.diagnose(tiny.healthy, tiny.lib, options=tiny.options)
+    assert d.state == "healthy", d.detection
+    assert d.candidates == ()
+    assert d.detection["statistic"] <= d.detection["threshold"]
+    assert abs(d.conditions["temp_k"] - 323.15) < 0.5  # the sensor's mean, 0.5 K tolerance
+
+
+def test_bearing_fault_is_isolated_and_sized(tiny) -> None:
+    d = pumpfdi.diagnose(tiny.bearing, tiny.lib, options=tiny.options)
+    assert d.state == "faulty"
+    top = d.top
+    assert top is not None and top.fault == "bearing_degradation"
+    assert top.probability > 0.5
+    lo, hi = top.severity_interval
+    # the library holds 0.5 and 1.0 only: a 0.8 run must land between them, the interval
+    # (90 % conformal, from 4 rows per fault here) must hold it
+    assert 0.5 <= top.severity <= 1.0 and lo <= 0.8 <= hi
+    assert d.drivers and any("torque" in x["feature"] for x in d.drivers[:3])
+    assert d.nearest and d.nearest[0]["fault"] == "bearing_degradation"
+
+
+def test_json_form_has_the_documented_stable_keys(tiny) -> None:
+    d = pumpfdi.diagnose(tiny.bearing, tiny.lib, options=tiny.options).to_dict()
+    for key in ("state", "candidates", "ambiguity", "detection", "novelty", "conditions",
+                "residuals", "drivers", "nearest", "ekf", "skipped", "notes", "provenance"):  # fmt: skip
+        assert key in d
+    assert set(d["candidates"][0]) == {"fault", "probability", "severity", "severity_interval"}
+    probs = [c["probability"] for c in d["candidates"]]
+    assert probs == sorted(probs, reverse=True)
+    prov = d["provenance"]
+    assert prov["model_version"] and prov["indicators_version"] and len(prov["library_hash"]) == 16
+    json.dumps(d, allow_nan=False)  # strict JSON: no NaN left
+
+
+def test_missing_channel_diagnoses_with_what_is_there(tiny) -> None:
+    data = tiny.bearing.data.drop(columns=["torque_shaft_nm"])
+    run = Run(data, dict(tiny.bearing.meta))
+    d = pumpfdi.diagnose(run, tiny.lib, options=tiny.options)
+    assert any("torque" in k for k in d.skipped)  # the torque indicators are listed as skipped
+    assert all(v == "the run lacks a channel it needs" for v in d.skipped.values())
+    assert all("torque" not in f for f in d.detection["features"])
+
+
+def test_run_without_its_condition_channels_is_one_line(tiny) -> None:
+    run = Run(tiny.healthy.data.drop(columns=["temp_fluid_k"]), dict(tiny.healthy.meta))
+    with pytest.raises(InputError, match="no operating condition temp_mean_k"):
+        pumpfdi.diagnose(run, tiny.lib, options=tiny.options)
+
+
+def _copy_with_manifest(tiny, tmp_path: Path, **changes) -> Path:
+    dst = tmp_path / "lib"
+    shutil.copytree(tiny.lib, dst)
+    man = json.loads((dst / "manifest.json").read_text())
+    for key, value in changes.items():
+        if key == "indicators":
+            man["indicator_definitions"]["version"] = value
+        else:
+            man[key] = value
+    (dst / "manifest.json").write_text(json.dumps(man))
+    return dst
+
+
+def test_library_of_another_pump_is_refused(tiny, tmp_path: Path) -> None:
+    lib = _copy_with_manifest(tiny, tmp_path, pump_id="swash-10")
+    with pytest.raises(InputError, match="library built for pump 'swash-10'.*eha-mbd7"):
+        pumpfdi.diagnose(tiny.healthy, lib, options=tiny.options)
+
+
+def test_library_of_other_indicator_versions_is_refused(tiny, tmp_path: Path) -> None:
+    lib = _copy_with_manifest(tiny, tmp_path, indicators="2.0.0")
+    with pytest.raises(InputError, match="built with indicators 2.0.0"):
+        pumpfdi.diagnose(tiny.healthy, lib, options=tiny.options)
+    lib2 = _copy_with_manifest(tiny, tmp_path / "b", features={"conditions": "conditions/0.1"})
+    with pytest.raises(InputError, match="feature block 'conditions' is version conditions/0.1"):
+        pumpfdi.diagnose(tiny.healthy, lib2, options=tiny.options)
+
+
+@pytest.mark.parametrize("suffix", [".mcap", ".blf"])
+def test_replayed_log_is_diagnosed_like_the_run(tiny, tmp_path: Path, suffix: str) -> None:
+    from pumpfdi.commands.diagnose import load_input
+    from pumpfdi.replay import write_log
+
+    log = tmp_path / f"bearing{suffix}"
+    write_log(tiny.bearing, log)
+    replayed = load_input(str(log))
+    a = pumpfdi.diagnose(tiny.bearing, tiny.lib, options=tiny.options)
+    b = pumpfdi.diagnose(replayed, tiny.lib, pump="eha-mbd7", options=tiny.options)
+    assert (b.state, b.top.fault) == (a.state, a.top.fault)
+    # CAN quantises each signal to its DBC resolution: the probabilities move a little
+    assert abs(b.top.probability - a.top.probability) < 0.15
+    assert abs(b.top.severity - a.top.severity) < 0.15
+
+
+def test_cli_summary_json_report_and_jsonl(tiny, tmp_path: Path, capsys) -> None:
+    run_file = tmp_path / "bearing.parquet"
+    tiny.bearing.to_parquet(run_file)
+    common = ["--library", str(tiny.lib), "--false-alarm-rate", "0.05", "--novelty-rate", "0.1"]
+    assert main(["diagnose", str(run_file), *common]) == 0
+    out = capsys.readouterr().out
+    assert "FAULTY" in out and "bearing_degradation" in out
+    assert main(["diagnose", str(run_file), *common, "--json"]) == 0
+    assert json.loads(capsys.readouterr().out)["state"] == "faulty"
+    assert main(["diagnose", str(run_file), *common, "--report", str(tmp_path / "rep")]) == 0
+    html = (tmp_path / "rep" / "index.html").read_text()
+    assert "Diagnosis: faulty" in html and "data:image/png;base64" in html
+    bad = tmp_path / "broken.parquet"
+    bad.write_bytes(b"not parquet")
+    healthy_file = tmp_path / "healthy.parquet"
+    tiny.healthy.to_parquet(healthy_file)
+    out_jsonl = tmp_path / "fleet.jsonl"
+    code = main(["diagnose", str(run_file), str(bad), str(healthy_file), *common,
+                 "--jsonl", str(out_jsonl), "--workers", "1"])  # fmt: skip
+    assert code == 0
+    lines = [json.loads(x) for x in out_jsonl.read_text().splitlines()]
+    by_input = {Path(x["input"]).name: x for x in lines}
+    assert by_input["bearing.parquet"]["state"] == "faulty"
+    assert by_input["healthy.parquet"]["state"] == "healthy"
+    assert "error" in by_input["broken.parquet"]  # recorded and skipped
+    assert "1 failed" in capsys.readouterr().out
+
+
+def test_cli_bad_input_is_one_line(tiny, tmp_path: Path, capsys) -> None:
+    assert main(["diagnose", str(tmp_path / "nope.parquet"), "--library", str(tiny.lib)]) == 1
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "no such file" in err[0]
+    assert main(["diagnose", "a.parquet", "b.parquet"]) == 1
+    assert "--jsonl" in capsys.readouterr().err
+
+
+def test_labelled_measured_runs_join_the_library(tiny, tmp_path: Path, capsys) -> None:
+    lib = tmp_path / "lib"
+    shutil.copytree(tiny.lib, lib)
+    runs = tmp_path / "runs"
+    runs.mkdir()
+    tiny.healthy.to_parquet(runs / "h.parquet")
+    tiny.bearing.to_parquet(runs / "b.parquet")
+    labels = tmp_path / "labels.csv"
+    labels.write_text("file,fault_1,severity_1\nh.parquet,,\nb.parquet,bearing_degradation,0.8\n")
+    args = ["signatures", "build", "--from-runs", str(runs), "--labels", str(labels),
+            "--out", str(lib)]  # fmt: skip
+    assert main(args) == 0
+    assert "2 measured runs added" in capsys.readouterr().out
+    assert main(args) == 0  # the same runs again: nothing added
+    assert "0 measured runs added, 2 already there" in capsys.readouterr().out
+    t = pumpfdi.open_library(lib).table
+    measured = t[t["source"] == "measured"]
+    assert sorted(measured["fault_mode"]) == ["bearing_degradation", "nominal"]
+    assert np.isfinite(measured["cond_charge_pa"]).all()  # feature hooks ran on them too
+    bad = tmp_path / "bad.csv"
+    bad.write_text("file,fault_1,severity_1\nh.parquet,no_such_fault,0.5\n")
+    assert main([*args[:5], str(bad), *args[6:]]) == 1
+    assert "line 2: fault_1 'no_such_fault' is not a known fault" in capsys.readouterr().err
+    # the labelled rows serve a diagnosis like the simulated ones
+    d = pumpfdi.diagnose(tiny.bearing, lib, options=tiny.options)
+    assert d.top is not None and d.top.fault == "bearing_degradation"
+    assert pd.Series([n["case_key"] for n in d.nearest]).str.startswith("m").any()

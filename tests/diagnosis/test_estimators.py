@@ -1,0 +1,192 @@
+"""The diagnosis estimators on their own: scikit-learn conventions and statistical guarantees.
+
+Synthetic data with known answers (no simulation): a surrogate that must recover a known
+condition law, a conformal threshold whose false-alarm rate must hold on fresh draws, a
+severity interval whose coverage must hold, and a novelty detector that must flag a direction
+no training class takes.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from sklearn.utils.estimator_checks import parametrize_with_checks
+
+from pumpfdi.diagnosis import (
+    HealthDetector,
+    NominalResiduals,
+    SeverityRegressor,
+    SignatureNovelty,
+    SignedLog,
+    conformal_threshold,
+    make_fault_classifier,
+    surrogate_error,
+)
+
+# checks that do not apply, with the reason (parametrize_with_checks' expected_failed_checks)
+_NOT_APPLICABLE = {
+    # the detector's conformal threshold needs >= 1/alpha - 1 rows: the checks' tiny data sets
+    # (a few rows) cannot give a 1 % threshold, which fit refuses by design
+}
+
+
+def _expected(est: object) -> dict[str, str]:
+    if isinstance(est, HealthDetector):
+        return {
+            "check_outliers_fit_predict": "the conformal threshold is not the contamination "
+            "quantile of the training scores the check expects",
+            "check_outliers_train": "as above: decisions follow the out-of-fold threshold",
+        }
+    if isinstance(est, SignatureNovelty):
+        return {
+            "check_outliers_fit_predict": "out-of-fold conformal threshold, not contamination",
+            "check_outliers_train": "out-of-fold conformal threshold, not contamination",
+        }
+    if isinstance(est, SeverityRegressor):
+        return {
+            "check_regressors_train": "a severity in [0, 1]: predictions are clipped, the "
+            "check's unbounded targets are not severities",
+            "check_regressor_data_not_an_array": "GP hyper-parameter optimisation differs in "
+            "the last digits between list and array input",
+        }
+    return {}
+
+
+@parametrize_with_checks(
+    [
+        NominalResiduals(n_conditions=1),
+        HealthDetector(false_alarm_rate=0.2),
+        SeverityRegressor(n_features=2),
+        SignatureNovelty(novelty_rate=0.2),
+        SignedLog(),
+    ],
+    expected_failed_checks=_expected,
+)
+def test_sklearn_conventions(estimator, check) -> None:
+    check(estimator)
+
+
+def _conditions(rng: np.random.Generator, n_cond: int, per: int) -> tuple[np.ndarray, np.ndarray]:
+    temp = rng.uniform(303.15, 353.15, n_cond)
+    charge = rng.uniform(47e5, 53e5, n_cond)
+    c = np.column_stack([np.repeat(temp, per), np.repeat(charge, per)])
+    return c, np.repeat(np.arange(n_cond), per)
+
+
+def test_surrogate_recovers_a_viscosity_like_law_and_unit_residuals() -> None:
+    # a leakage flow ~ exp(-b T) (viscosity falls with temperature), 2 % multiplicative noise,
+    # plus a pressure linear in charge with additive noise: the log-modelled flow and the linear
+    # pressure must come out as unit-variance residuals at conditions left out
+    rng = np.random.default_rng(1)
+    c, g = _conditions(rng, 30, 10)
+    q = 1e-6 * np.exp(-0.03 * (c[:, 0] - 303.15)) * (1.0 + 0.02 * rng.standard_normal(len(c)))
+    p = 2.0 * c[:, 1] + 1e4 * rng.standard_normal(len(c))
+    x = np.column_stack([c, q, p])
+    est = NominalResiduals(n_conditions=2)
+    fitted = est.fit(x, groups=g)
+    assert fitted.log_columns_.tolist() == [True, False]  # flow spans 4.5x: log; p does not
+    err = surrogate_error(x, g, est)
+    # out-of-condition residuals: unit scatter within 15 % (300 rows: the std of a sample std
+    # is ~4 %, leaving room for the polynomial's interpolation error), no surrogate bias > 0.3
+    assert np.all(np.abs(err["z_std"] - 1.0) < 0.15), err["z_std"]
+    assert np.all(err["bias"] < 0.3), err["bias"]
+    # a 10 % leakage increase at a new condition is ~5 sigma of the 2 % noise: z = ln(1.1)/0.02
+    new = np.array([[330.0, 50e5, 1.1e-6 * math.exp(-0.03 * (330.0 - 303.15)), 100e5]])
+    z = fitted.transform(new)[0]
+    assert z[0] == pytest.approx(math.log(1.1) / 0.02, rel=0.2)
+    assert abs(z[1]) < 3.0
+
+
+def test_surrogate_flags_conditions_outside_its_range() -> None:
+    rng = np.random.default_rng(2)
+    c, g = _conditions(rng, 10, 5)
+    x = np.column_stack([c, rng.standard_normal(len(c))])
+    est = NominalResiduals(n_conditions=2).fit(x, groups=g)
+    inside, outside = [[320.0, 50e5, 0.0]], [[393.15, 50e5, 0.0]]
+    assert not est.outside_range(inside).any()
+    assert est.outside_range(outside)[0].tolist() == [True, False]
+
+
+def test_conformal_threshold_holds_the_false_alarm_rate_on_fresh_data() -> None:
+    # heavy-tailed healthy statistics (Student t, 4 dof): the conformal threshold promises
+    # P(false alarm) <= alpha over the calibration draw; averaged over 200 calibrations of
+    # 300 rows and 2000 fresh rows each, the realised rate must stay at or below 1 % plus the
+    # Monte-Carlo error (sd ~ 0.02 % over 400000 fresh rows)
+    rng = np.random.default_rng(3)
+    rates = []
+    for _ in range(200):
+        cal = rng.standard_t(4, size=(300, 5))
+        det = HealthDetector(false_alarm_rate=0.01).fit(cal)
+        fresh = rng.standard_t(4, size=(2000, 5))
+        rates.append(float(np.mean(det.predict(fresh) == -1)))
+    assert np.mean(rates) <= 0.0115
+
+
+def test_conformal_threshold_refuses_too_few_rows() -> None:
+    with pytest.raises(ValueError, match="at least 99 healthy rows"):
+        conformal_threshold(np.arange(50.0), 0.01)
+
+
+def test_detector_flags_a_shifted_run_with_a_small_p_value() -> None:
+    rng = np.random.default_rng(4)
+    det = HealthDetector(false_alarm_rate=0.01).fit(rng.standard_normal((400, 6)))
+    shifted = np.array([[6.0, 0.0, 0.0, 0.0, 0.0, 0.0]])  # 6 sigma on one residual
+    assert det.predict(shifted)[0] == -1
+    assert det.p_value(shifted)[0] <= 1.0 / 401.0 + 1e-12  # beyond every healthy score
+
+
+def test_severity_interval_covers_at_its_nominal_rate() -> None:
+    # signature magnitude ~ severity^2 along two residuals plus unit noise: out-of-sample
+    # severities at the 90 % interval must be covered in 90 % +- 4 % (binomial sd over 400
+    # fresh rows is 1.5 %; the conformal guarantee is marginal, so allow ~2.5 sd)
+    rng = np.random.default_rng(5)
+
+    def rows(n: int) -> tuple[np.ndarray, np.ndarray]:
+        s = rng.uniform(0.15, 1.0, n)
+        z = np.column_stack(
+            [40 * s**2, -25 * s**2, np.zeros(n), np.zeros(n)]
+        ) + rng.standard_normal((n, 4))
+        return z, s
+
+    z, s = rows(200)
+    reg = SeverityRegressor(n_features=2, coverage=0.9).fit(z, s)
+    zt, st = rows(400)
+    lo, hi = reg.predict_interval(zt).T
+    coverage = float(np.mean((st >= lo) & (st <= hi)))
+    assert 0.86 <= coverage <= 0.97
+    assert float(np.mean(np.abs(reg.predict(zt) - st))) < 0.05  # a clear signature: MAE small
+
+
+def test_novelty_flags_a_direction_no_training_class_takes() -> None:
+    # two known faults move residuals 0 and 1; a novel one moves residual 2
+    rng = np.random.default_rng(6)
+    s = rng.uniform(0.2, 1.0, 200)
+    known = np.zeros((200, 3))
+    known[:100, 0] = 30 * np.round(s[:100] * 4) / 4
+    known[100:, 1] = 30 * np.round(s[100:] * 4) / 4
+    known += rng.standard_normal(known.shape)
+    labels = np.repeat(["a", "b"], 100)
+    levels = np.round(s * 4) / 4  # the library's severity levels
+    nov = SignatureNovelty(novelty_rate=0.02).fit(
+        known, labels, groups=np.arange(200) % 10, severity=levels
+    )
+    fresh_known = np.array([[20.0, 0.0, 0.0], [0.0, 15.0, 0.5]])  # between library levels
+    novel = np.array([[0.0, 0.0, 20.0], [1.0, 0.0, 12.0]])
+    assert nov.predict(fresh_known).tolist() == [1, 1]
+    assert nov.predict(novel).tolist() == [-1, -1]
+
+
+def test_fault_classifier_gives_calibrated_probabilities_on_separable_classes() -> None:
+    rng = np.random.default_rng(7)
+    n = 60
+    z = np.vstack(
+        [rng.standard_normal((n, 3)) + m for m in ([0, 0, 0], [10, 0, 0], [0, 10, 0])]
+    )
+    y = np.repeat(["healthy", "a", "b"], n)
+    clf = make_fault_classifier().fit(z, y)
+    p = clf.predict_proba(np.array([[10.0, 0.0, 0.0], [0.0, 10.0, 0.0]]))
+    classes = list(clf.classes_)
+    assert p[0, classes.index("a")] > 0.9 and p[1, classes.index("b")] > 0.9
+    assert np.allclose(p.sum(axis=1), 1.0)

@@ -1,4 +1,6 @@
-"""A tiny diagnosis library and a few pre-flight runs, built once per test session.
+"""Session fixtures: a tiny diagnosis library and pre-flight runs; the EKF tests' runs.
+
+A tiny diagnosis library and a few pre-flight runs, built once per test session.
 
 Small on purpose (CI, STYLE.md 8): 3 faults at 2 severities, 3 fluid temperatures, 8 healthy
 noise seeds per temperature (24 healthy rows: enough for a 5 % false-alarm threshold, which
@@ -74,3 +76,30 @@ def tiny(tmp_path_factory: pytest.TempPathFactory) -> Tiny:
 def _private_cache(tmp_path_factory: pytest.TempPathFactory, monkeypatch: pytest.MonkeyPatch) -> None:
     """Diagnoser fits are cached on disk: in a temporary folder, never the user's home."""
     monkeypatch.setenv("PUMPFDI_CACHE_DIR", str(tmp_path_factory.getbasetemp() / "cache"))
+
+
+# ---------------------------------------------------------------- EKF tests (test_estimate.py)
+from pumpfdi.params import ParameterSet  # noqa: E402
+from pumpfdi.prototype import SolverSettings  # noqa: E402
+from pumpfdi.run import Run  # noqa: E402
+
+#: Converged solver for the EKF tests: at the default rtol 1e-4 the prototype's revolution-mean
+#: port flows are 2-7 % off their converged values on the pre-flight profile (measured,
+#: docs/validation.md), at 1e-6 within 0.1 %.
+CONVERGED = SolverSettings(rtol=1e-6)
+
+
+@pytest.fixture(scope="session")
+def pump() -> ParameterSet:
+    """The eha-mbd7 parameter set."""
+    import pumpfdi
+
+    return pumpfdi.load_pump("eha-mbd7")
+
+
+@pytest.fixture(scope="session")
+def preflight_run(pump: ParameterSet) -> Run:
+    """Nominal 0.5 s pre-flight run with typical sensors (seed 11), converged solver."""
+    import pumpfdi
+
+    return pumpfdi.simulate(pump, "preflight", seed=11, solver=CONVERGED)

@@ -2,12 +2,12 @@
 
 A tiny diagnosis library and a few pre-flight runs, built once per test session.
 
-Small on purpose (CI, STYLE.md 8): 3 faults at 2 severities, 3 fluid temperatures, 8 healthy
-noise seeds per temperature (24 healthy rows: enough for a 5 % false-alarm threshold, which
-needs 19), 42 pre-flight cases of 0.5 s. With fewer than 8 conditions the diagnoser cannot
-measure its surrogate's interpolation error (residuals.MIN_CONDITIONS), so the test runs are
-at a library temperature (50 degC) with unseen noise seeds. The shipped library is 40x larger; these tests
-check behaviour (states, keys, errors, round trips), the accuracy benchmark checks numbers.
+Small on purpose (CI, STYLE.md 8): 3 faults at 2 severities and 3 noise seeds, 24 healthy
+noise seeds (enough for a 5 % false-alarm threshold, which needs 19), all at one condition
+(50 degC): 42 pre-flight cases of 0.5 s. One condition keeps these behaviour tests apart from
+the surrogate's interpolation over conditions, which needs many conditions (its tests use
+synthetic data; the accuracy benchmark measures it on the shipped library). 24 healthy rows
+cannot pin a threshold's tail either: the false-alarm rate is measured by the benchmark.
 """
 
 from __future__ import annotations
@@ -56,9 +56,9 @@ def tiny(tmp_path_factory: pytest.TempPathFactory) -> Tiny:
     design = SweepDesign(
         faults=FAULTS,
         severities=(0.5, 1.0),
-        seeds=(0,),
-        nominal_seeds=tuple(range(8)),
-        conditions=({"temp_k": 308.15}, {"temp_k": 323.15}, {"temp_k": 338.15}),
+        seeds=(0, 1, 2),
+        nominal_seeds=tuple(range(24)),
+        conditions=({"temp_k": 323.15},),
         features=("conditions",),
     )
     lib = root / "lib"

@@ -44,6 +44,12 @@ def add_parser(sub: Any) -> None:
     p.add_argument(
         "--false-alarm-rate", type=float, default=0.01, help="detection false-alarm rate [-]"
     )
+    p.add_argument(
+        "--novelty-rate",
+        type=float,
+        default=0.02,
+        help="rate of calling a known fault 'unknown' [-]",
+    )
     p.set_defaults(handler=run)
 
 
@@ -72,7 +78,9 @@ def load_input(path: str, map_: str | None = None, dbc: str | None = None) -> An
 def _options(args: argparse.Namespace) -> Any:
     from pumpfdi.diagnosis.api import DiagnosisOptions
 
-    return DiagnosisOptions(false_alarm_rate=args.false_alarm_rate)
+    return DiagnosisOptions(
+        false_alarm_rate=args.false_alarm_rate, novelty_rate=args.novelty_rate
+    )
 
 
 def diagnose_file(task: dict[str, Any]) -> dict[str, Any]:
@@ -85,7 +93,9 @@ def diagnose_file(task: dict[str, Any]) -> dict[str, Any]:
             run,
             task.get("library"),
             pump=task.get("pump"),
-            options=DiagnosisOptions(false_alarm_rate=task["false_alarm_rate"]),
+            options=DiagnosisOptions(
+                false_alarm_rate=task["false_alarm_rate"], novelty_rate=task["novelty_rate"]
+            ),
         )
         return {"input": task["input"], **result.to_dict()}
     except PumpfdiError as exc:  # a failing log is recorded and skipped
@@ -133,6 +143,7 @@ def _run_many(args: argparse.Namespace) -> int:
             "library": args.library,
             "pump": args.pump,
             "false_alarm_rate": args.false_alarm_rate,
+            "novelty_rate": args.novelty_rate,
         }
         for p in args.inputs
     ]

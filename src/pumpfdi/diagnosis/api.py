@@ -20,7 +20,7 @@ import logging
 import math
 import os
 import pickle
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, replace
 from pathlib import Path
 from typing import Any, Final
 
@@ -371,9 +371,20 @@ def _drivers(
     ]
 
 
-def _ekf_result(run: Run, pump: Any) -> tuple[dict[str, Any] | None, list[str]]:
-    """The EKF estimate as reported (``None`` while the EKF module is absent)."""
-    return None, []
+def _ekf_result(run: Run, pump: Any) -> tuple[Any, dict[str, Any] | None, list[str]]:
+    """The EKF health estimate of the Run, its JSON form, and notes (never raises)."""
+    from pumpfdi.diagnosis.estimate import estimate_health
+    from pumpfdi.errors import PumpfdiError
+
+    try:
+        est = estimate_health(run, pump)
+    except PumpfdiError as exc:
+        return None, None, [f"EKF not run: {exc}"]
+    d = est.to_dict(trajectory=False)
+    notes = []
+    if est.diverged:
+        notes.append(f"EKF diverged ({est.reason}): its estimates are not a diagnosis")
+    return est, d, notes
 
 
 def diagnose(
@@ -382,6 +393,7 @@ def diagnose(
     *,
     pump: Any = None,
     options: DiagnosisOptions | None = None,
+    run_ekf: bool = True,
 ) -> Diagnosis:
     """Diagnose a Run: healthy, faulty (which fault(s), how severe, how sure) or unknown.
 
@@ -397,6 +409,10 @@ def diagnose(
         library's pump.
     options : DiagnosisOptions or None
         False-alarm rate, novelty rate, interval coverage, classifier.
+    run_ekf : bool
+        Run the EKF health estimation (reported under ``ekf``; its features enter the
+        decision when the library has the ``ekf`` block). Without it the library's ``ekf``
+        features are skipped.
 
     Returns
     -------
@@ -436,12 +452,19 @@ def diagnose(
     if pump_set is None:
         pump_set = load_pump(str(pump_id or lib.manifest.get("pump_id")))
     model = fitted(lib, options)
-    row = pd.Series(measure(run, pump_set))
-    ekf, ekf_notes = _ekf_result(run, pump_set)
-    return diagnose_row(
+    lib_blocks = set(lib.manifest.get("features") or {})
+    blocks = {n: b for n, b in feature_blocks().items() if n in lib_blocks and n != "ekf"}
+    row = measure(run, pump_set, blocks)
+    est, ekf, ekf_notes = _ekf_result(run, pump_set) if run_ekf else (None, None, [])
+    if "ekf" in lib_blocks:
+        from pumpfdi.diagnosis.estimate import health_features
+
+        row.update(health_features(est) if est is not None else {})
+    result = diagnose_row(
         model,
-        row,
+        pd.Series(row),
         provenance=_provenance(lib, pump_set.id),
         notes=tuple(notes + ekf_notes),
         ekf=ekf,
     )
+    return replace(result, estimate=est)

@@ -38,6 +38,9 @@ from sklearn.covariance import LedoitWolf
 from sklearn.utils.validation import check_is_fitted, validate_data
 
 FloatArray = npt.NDArray[np.float64]
+#: Healthy rows per feature below which the detector's covariance is diagonal (assumed: a
+#: shrunk covariance needs several rows per dimension to be better than its diagonal).
+ROWS_PER_DIM = 5
 
 
 def conformal_threshold(scores: FloatArray, alpha: float) -> float:
@@ -85,6 +88,11 @@ class HealthDetector(OutlierMixin, BaseEstimator):  # type: ignore[misc]
         Probability of calling a healthy run faulty, in (0, 1). [-]
     n_splits : int
         Folds of the out-of-fold statistics. [-]
+    covariance : {"auto", "full", "diagonal"}
+        ``full``: Ledoit-Wolf; ``diagonal``: the residuals' variances only (sum of squared
+        standardised residuals); ``auto``: full when there are at least
+        :data:`ROWS_PER_DIM` healthy rows per feature, else diagonal (a 30-dimensional
+        covariance from a few dozen rows makes a new healthy run look far off).
 
     Attributes
     ----------
@@ -102,17 +110,24 @@ class HealthDetector(OutlierMixin, BaseEstimator):  # type: ignore[misc]
         ``-threshold_`` (scikit-learn's outlier-detector convention). [-]
     """
 
-    def __init__(self, false_alarm_rate: float = 0.01, n_splits: int = 5) -> None:
+    def __init__(
+        self, false_alarm_rate: float = 0.01, n_splits: int = 5, covariance: str = "auto"
+    ) -> None:
         self.false_alarm_rate = false_alarm_rate
         self.n_splits = n_splits
+        self.covariance = covariance
 
-    @staticmethod
-    def _cov(x: FloatArray) -> tuple[FloatArray, FloatArray]:
-        if x.shape[0] < 2:
-            loc = x.mean(axis=0)
-            return loc, np.eye(x.shape[1])
-        lw = LedoitWolf().fit(x)
-        return lw.location_, np.linalg.pinv(lw.covariance_)
+    def _cov(self, x: FloatArray) -> tuple[FloatArray, FloatArray]:
+        n, p = x.shape
+        if n < 2:
+            return x.mean(axis=0), np.eye(p)
+        full = self.covariance == "full" or (self.covariance == "auto" and n >= ROWS_PER_DIM * p)
+        if full:
+            lw = LedoitWolf().fit(x)
+            return lw.location_, np.linalg.pinv(lw.covariance_)
+        var = np.var(x, axis=0)
+        var = np.where(var > 0.0, var, 1.0)
+        return x.mean(axis=0), np.diag(1.0 / var)
 
     @staticmethod
     def _d2(x: FloatArray, loc: FloatArray, prec: FloatArray) -> FloatArray:
@@ -144,6 +159,8 @@ class HealthDetector(OutlierMixin, BaseEstimator):  # type: ignore[misc]
         a = float(self.false_alarm_rate)
         if not 0.0 < a < 1.0:
             raise ValueError(f"false_alarm_rate must be in (0, 1), got {self.false_alarm_rate!r}")
+        if self.covariance not in ("auto", "full", "diagonal"):
+            raise ValueError(f"covariance must be auto, full or diagonal, got {self.covariance!r}")
         if not (isinstance(self.n_splits, (int, np.integer)) and self.n_splits >= 2):
             raise ValueError(f"n_splits must be an int >= 2, got {self.n_splits!r}")
         n = x.shape[0]

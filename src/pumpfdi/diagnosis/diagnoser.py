@@ -111,7 +111,8 @@ def _varies(values: pd.Series, groups: npt.NDArray[Any]) -> bool:
         return False
     within = float(df.groupby("g")["v"].std(ddof=1).fillna(0.0).mean())
     n = float(df.groupby("g").size().mean())
-    return float(means.std(ddof=1)) > 3.0 * within / np.sqrt(n) + 1e-12 * abs(float(v.mean()))
+    spread = float(means.std(ddof=1))
+    return bool(spread > 3.0 * within / math.sqrt(n) + 1e-12 * abs(float(v.mean())))
 
 
 def phase_of(column: str) -> str:
@@ -306,8 +307,10 @@ class Diagnoser:
     @staticmethod
     def _groups(t: pd.DataFrame) -> npt.NDArray[Any]:
         if "condition_id" in t and t["condition_id"].notna().all():
-            src = t["source"].fillna("simulated") if "source" in t else "simulated"
-            return (t["condition_id"].astype(str) + "/" + pd.Series(src).astype(str)).to_numpy()
+            cid = t["condition_id"].astype(str)
+            if "source" in t:
+                cid = cid + "/" + t["source"].fillna("simulated").astype(str)
+            return cid.to_numpy()
         return np.arange(len(t))
 
     @staticmethod
@@ -508,7 +511,8 @@ class Diagnoser:
             if c in unavailable:
                 skipped[c] = "the run lacks a channel it needs"
             elif c.startswith("ekf_") and not np.isfinite(z[c]):
-                skipped[c] = "no EKF estimate"
+                diverged = float(row.get("ekf_diverged", 0.0) or 0.0) > 0.5
+                skipped[c] = "the EKF diverged" if diverged else "no EKF estimate"
             else:
                 cols.append(c)
         return tuple(cols), skipped

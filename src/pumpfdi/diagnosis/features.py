@@ -13,9 +13,10 @@ Blocks
     from the accumulator before the pump has exchanged fluid with the lines, the load orifice
     from the delivered flow and the pressure it makes. Temperature and speed come from the
     indicators (``temp_mean_k``, ``speed_mean_rad_s``).
-``ekf``
+``ekf`` (:class:`EkfBlock`)
     The health-parameter estimates of the extended Kalman filter
-    (``pumpfdi.diagnosis.estimate.health_features``), added when that module is present.
+    (``pumpfdi.diagnosis.estimate.health_features``: each estimate relative to the healthy
+    pump's equivalent at the run's conditions, NaN when the filter diverged).
 """
 
 from __future__ import annotations
@@ -163,15 +164,41 @@ def condition_features(run: Run, pump: Any) -> dict[str, float]:
 condition_features.version = f"conditions/{FEATURES_VERSION}"  # type: ignore[attr-defined]
 
 
+class EkfBlock:
+    """The ``ekf`` block: :func:`pumpfdi.diagnosis.estimate.health_features` of the EKF
+    health estimate of the Run (``ekf_*`` columns; NaN when the filter diverged, or when the
+    Run lacks the channels the filter needs). A picklable callable with a ``version``
+    (imported lazily: the filter's compiled model loads on first use)."""
+
+    @property
+    def version(self) -> str:
+        """``ekf/<estimator version>`` (enters library case keys)."""
+        from pumpfdi.diagnosis.estimate import ESTIMATOR_VERSION
+
+        return f"ekf/{ESTIMATOR_VERSION}"
+
+    def __call__(self, run: Run, pump: Any) -> dict[str, float]:
+        from pumpfdi.diagnosis.estimate import estimate_health, health_features
+        from pumpfdi.errors import PumpfdiError
+
+        try:
+            return dict(health_features(estimate_health(run, pump)))
+        except PumpfdiError:  # a Run the filter cannot take: no EKF columns (NaN in a library)
+            return {}
+
+
+ekf_features = EkfBlock()
+
+
 def feature_blocks() -> dict[str, Block]:
-    """The feature blocks available in this installation (name -> function).
+    """The feature blocks of this installation (name -> function).
 
     Returns
     -------
     dict
-        ``{"conditions": condition_features}`` plus ``"ekf"`` when the EKF is installed.
+        ``{"conditions": condition_features, "ekf": ekf_features}``.
     """
-    blocks: dict[str, Block] = {"conditions": condition_features}
+    blocks: dict[str, Block] = {"conditions": condition_features, "ekf": ekf_features}
     return blocks
 
 
@@ -195,7 +222,7 @@ def run_features(
         Column -> value.
     """
     out: dict[str, float] = {}
-    for fn in (blocks or feature_blocks()).values():
+    for fn in (feature_blocks() if blocks is None else blocks).values():
         out.update(fn(run, pump))
     return out
 

@@ -59,37 +59,32 @@ def _residual_plot(d: dict[str, Any]) -> str:
     return _png(fig)
 
 
-def _ekf_plot(ekf: dict[str, Any]) -> str | None:
+def _ekf_plot(estimate: Any) -> str | None:
+    """Each health parameter's estimate over time with its +-2 sigma band, relative to the
+    healthy pump's equivalent (``HealthEstimate.trajectory``)."""
     import matplotlib.pyplot as plt
 
-    est = ekf.get("estimates") or {}
-    sig = ekf.get("sigmas") or {}
-    hist = ekf.get("history")
-    names = [k for k, v in est.items() if isinstance(v, (int, float)) and v is not None]
+    tr = getattr(estimate, "trajectory", None)
+    if tr is None or len(tr.t_s) == 0:
+        return None
+    nominal = estimate.nominal
+    scales = estimate.scales
+    names = [n for n in estimate.estimates if n in tr.names]
     if not names:
         return None
-    if isinstance(hist, dict) and "time_s" in hist:
-        fig, axes = plt.subplots(len(names), 1, figsize=(8, 1.6 * len(names)), sharex=True)
-        axes = np.atleast_1d(axes)
-        t = np.asarray(hist["time_s"], dtype=float)
-        for ax, n in zip(axes, names, strict=True):
-            m = np.asarray(hist.get(n, []), dtype=float)
-            s = np.asarray(hist.get(f"{n}_sigma", np.zeros_like(m)), dtype=float)
-            if m.size == t.size:
-                ax.plot(t, m, lw=0.8)
-                ax.fill_between(t, m - 2 * s, m + 2 * s, alpha=0.3, label="+-2 sigma")
-            ax.set_ylabel(n, fontsize=7)
-            ax.grid(alpha=0.3)
-        axes[-1].set_xlabel("time [s]")
-        return _png(fig)
-    fig, ax = plt.subplots(figsize=(8, 0.35 * len(names) + 1.0))
-    m = np.array([float(est[n]) for n in names])
-    s = np.array([float(sig.get(n) or 0.0) for n in names])
-    y = np.arange(len(names))
-    ax.errorbar(m, y, xerr=2 * s, fmt="o", capsize=3)
-    ax.set_yticks(y, names, fontsize=7)
-    ax.set_xlabel("estimate (+-2 sigma) [SI]")
-    ax.grid(alpha=0.3)
+    fig, axes = plt.subplots(len(names), 1, figsize=(8, 1.1 * len(names) + 0.6), sharex=True)
+    axes = np.atleast_1d(axes)
+    for ax, n in zip(axes, names, strict=True):
+        m, s = tr.of(n)
+        ref = float(nominal.get(n, 0.0))
+        sc = float(scales.get(n) or (abs(ref) or 1.0))
+        rel, band = (m - ref) / sc, 2.0 * s / sc
+        ax.plot(tr.t_s, rel, lw=0.8)
+        ax.fill_between(tr.t_s, rel - band, rel + band, alpha=0.3)
+        ax.axhline(0.0, color="0.5", lw=0.5)
+        ax.set_ylabel(n.replace("_", " "), fontsize=6, rotation=0, ha="right")
+        ax.grid(alpha=0.3)
+    axes[-1].set_xlabel("time [s]; estimate - healthy equivalent, over its scale, +-2 sigma")
     return _png(fig)
 
 
@@ -199,7 +194,7 @@ def write_report(diagnosis: Diagnosis, run: Run, folder: str | Path, library: An
         f"<img src='data:image/png;base64,{_residual_plot(d)}'>",
     ]
     if d.get("ekf"):
-        img = _ekf_plot(d["ekf"])
+        img = _ekf_plot(diagnosis.estimate)
         parts.append("<h2>EKF health estimates</h2>")
         if d["ekf"].get("diverged"):
             parts.append(f"<p>The EKF diverged ({html.escape(str(d['ekf'].get('reason')))}); "

@@ -12,8 +12,9 @@ with ``g_j`` the identity or the logarithm (for positive indicators spanning a w
 leakage fault is a relative change whatever the temperature), ``mu_j`` a polynomial in the
 standardised condition fitted by least squares to the healthy rows, and ``sigma_j`` the healthy
 scatter, modelled as ``log sigma_j^2`` linear in ``c`` (fitted to ``log r^2`` of the healthy
-residuals, bias-corrected by ``E[log chi^2_1] = -1.2704``; the scatter of a decay time constant
-grows with temperature as the decay speeds up). A library built at some temperatures serves a
+residuals, bias-corrected by ``E[log chi^2_1] = -1.2704`` and its level calibrated so that the
+fitted rows' mean ``(r / sigma)^2`` is 1; the scatter of a decay time constant grows with
+temperature as the decay speeds up). A library built at some temperatures serves a
 Run at another: the surrogate interpolates, and its error is measured (:func:`surrogate_error`)
 rather than assumed.
 
@@ -252,6 +253,12 @@ class NominalResiduals(TransformerMixin, BaseEstimator):  # type: ignore[misc]
             lr2 = np.log(np.maximum(r_oof[use] ** 2, floor**2))
             asc = a_scale[use] if use.sum() > a_scale.shape[1] else a_scale[use][:, :1]
             sc = _lstsq(asc, lr2 - LOG_CHI2_1_MEAN, ridge)
+            # calibrate the level: mean(r^2 / sigma^2) = 1 over the fitted rows (the log fit's
+            # chi-square bias correction holds for Gaussian residuals only)
+            sig2 = np.maximum(np.exp(np.clip(asc @ sc, -600.0, 600.0)), floor**2)
+            ratio = float(np.mean(r_oof[use] ** 2 / sig2))
+            if ratio > 0.0 and math.isfinite(ratio):
+                sc[0] += math.log(ratio)
             self.scale_coef_[: sc.size, j] = sc
         return self
 
@@ -268,10 +275,11 @@ class NominalResiduals(TransformerMixin, BaseEstimator):  # type: ignore[misc]
         ok = np.isfinite(x[:, : self.n_conditions]).all(axis=1)
         if not ok.all():  # rows without a condition get no nominal value
             n_ind = self.mean_coef_.shape[1]
-            mu, sigma = np.full((x.shape[0], n_ind), np.nan), np.full((x.shape[0], n_ind), np.nan)
+            mu_p = np.full((x.shape[0], n_ind), np.nan)
+            sig_p = np.full((x.shape[0], n_ind), np.nan)
             if ok.any():
-                mu[ok], sigma[ok] = self._models(x[ok])
-            return mu, sigma
+                mu_p[ok], sig_p[ok] = self._models(x[ok])
+            return mu_p, sig_p
         k = self.n_conditions
         c = self._cond(x)
         a_mean = _design(c, int(self.degree)) if k else np.ones((x.shape[0], 1))
@@ -421,6 +429,6 @@ def surrogate_error(
         bias.append(math.sqrt(max(float(np.mean(m**2 - 1.0 / n)), 0.0)) if m.size else math.nan)
     n_ok = np.isfinite(z).sum(axis=0)
     z_std = np.full(z.shape[1], np.nan)
-    for j in np.flatnonzero(n_ok >= 2):
-        z_std[j] = float(np.std(z[np.isfinite(z[:, j]), j]))
+    for col in np.flatnonzero(n_ok >= 2):
+        z_std[col] = float(np.std(z[np.isfinite(z[:, col]), col]))
     return {"z_oof": z, "bias": np.asarray(bias), "z_std": z_std}

@@ -118,6 +118,8 @@ class Diagnosis:
         Warnings.
     provenance : dict
         Library hash/path, pump, indicator/feature/model versions.
+    estimate : HealthEstimate or None
+        The EKF estimate itself (with its trajectories; not in ``to_dict``).
     """
 
     state: str
@@ -133,6 +135,7 @@ class Diagnosis:
     skipped: dict[str, str] = field(default_factory=dict)
     notes: tuple[str, ...] = ()
     provenance: dict[str, Any] = field(default_factory=dict)
+    estimate: Any = field(default=None, repr=False, compare=False)
 
     def __post_init__(self) -> None:
         if self.state not in ("healthy", "faulty", "unknown"):

@@ -59,6 +59,7 @@ def evaluate(model: Any, rows: pd.DataFrame) -> pd.DataFrame:
         d = diagnose_row(model, r)
         top = d.top
         amb = d.ambiguity[0]["faults"] if d.ambiguity else []
+        single = top is not None and not isinstance(top.severity, tuple)
         out.append(
             {
                 "case": r["case"],
@@ -66,13 +67,29 @@ def evaluate(model: Any, rows: pd.DataFrame) -> pd.DataFrame:
                 "state": d.state,
                 "top": top.fault if top else d.state,
                 "prob": top.probability if top else math.nan,
-                "severity": top.severity if top and not isinstance(top.severity, tuple) else math.nan,
-                "lo": top.severity_interval[0] if top and not isinstance(top.severity, tuple) else math.nan,
-                "hi": top.severity_interval[1] if top and not isinstance(top.severity, tuple) else math.nan,
+                "severity": top.severity if single else math.nan,
+                "lo": top.severity_interval[0] if single else math.nan,
+                "hi": top.severity_interval[1] if single else math.nan,
                 "group": "|".join(amb),
             }
         )  # fmt: skip
     return pd.DataFrame(out)
+
+
+def md_table(df: pd.DataFrame, index: bool = True, fmt: str = "{:.3f}") -> str:
+    """A DataFrame as a markdown table (no tabulate dependency)."""
+    cols = ([df.index.name or ""] if index else []) + [str(c) for c in df.columns]
+    lines = ["| " + " | ".join(cols) + " |", "|" + "---|" * len(cols)]
+    for idx, row in df.iterrows():
+        cells = [str(idx)] if index else []
+        for v in row:
+            cells.append(fmt.format(v) if isinstance(v, float) else str(v))
+        lines.append("| " + " | ".join(cells) + " |")
+    return "\n".join(lines)
+
+
+def _wavg(nov: pd.DataFrame) -> float:
+    return float(np.average(nov["unknown"], weights=nov["n"])) if len(nov) else math.nan
 
 
 def _pct(x: float) -> str:
@@ -80,7 +97,9 @@ def _pct(x: float) -> str:
 
 
 def summarise(ev: pd.DataFrame, held: pd.DataFrame) -> dict[str, Any]:
-    df = ev.merge(held[["case", "severity_1", "severity_2", "temp_k", "fault_2"]], on="case")
+    df = ev.merge(
+        held[["case", "severity_1", "severity_2", "temp_k", "fault_2", "speed_scale"]], on="case"
+    )
     df["smax"] = np.fmax(df["severity_1"], df["severity_2"].fillna(0.0))
     df["kind"] = np.where(df["truth"] == "healthy", "healthy",
                           np.where(df["fault_2"].fillna("") != "", "pair", "single"))  # fmt: skip
@@ -90,6 +109,12 @@ def summarise(ev: pd.DataFrame, held: pd.DataFrame) -> dict[str, Any]:
         f"{lo}-{lo + 10} degC": float((g["state"] != "healthy").mean())
         for lo, g in h.groupby((h["temp_k"] - 273.15) // 10 * 10)
     }
+    # diagnostic (not a target): the library has speed scales 0.95 and 1.05 only
+    near = (h["speed_scale"] - 0.95).abs().clip(upper=(h["speed_scale"] - 1.05).abs()) <= 0.01
+    res["far_near_library_speed"] = (float((h.loc[near, "state"] != "healthy").mean()),
+                                     int(near.sum()))  # fmt: skip
+    res["far_between_speeds"] = (float((h.loc[~near, "state"] != "healthy").mean()),
+                                 int((~near).sum()))  # fmt: skip
     rows = []
     for kind in ("single", "pair"):
         k = df[df["kind"] == kind]
@@ -99,7 +124,7 @@ def summarise(ev: pd.DataFrame, held: pd.DataFrame) -> dict[str, Any]:
             in_group = exact | g.apply(lambda r: r["truth"] in r["group"].split("|"), axis=1)
             ok_sev = g[exact & g["severity"].notna()]
             err = (ok_sev["severity"] - ok_sev["severity_1"]).abs()
-            cov = ((ok_sev["severity_1"] >= ok_sev["lo"]) & (ok_sev["severity_1"] <= ok_sev["hi"]))
+            cov = (ok_sev["severity_1"] >= ok_sev["lo"]) & (ok_sev["severity_1"] <= ok_sev["hi"])
             rows.append(
                 {
                     "kind": kind, "band": b, "n": len(g), "detected": det.mean(),
@@ -149,12 +174,14 @@ def baseline(lib: pd.DataFrame, held: pd.DataFrame) -> dict[str, Any]:
     return summarise(ev, held)
 
 
-def novelty(lib: pd.DataFrame, held: pd.DataFrame, rate: float) -> pd.DataFrame:
+def novelty(
+    lib: pd.DataFrame, held: pd.DataFrame, rate: float, only: list[str] | None = None
+) -> pd.DataFrame:
     """Each fault left out of the fit in turn: its held-out single runs should be unknown."""
     from pumpfdi.diagnosis.diagnoser import Diagnoser
 
     out = []
-    faults = sorted(f for f in held["fault_1"].unique() if f)
+    faults = only or sorted(f for f in held["fault_1"].unique() if f)
     for f in faults:
         model = Diagnoser(false_alarm_rate=rate, exclude_faults=(f,)).fit(lib)
         rows = held[(held["fault_1"] == f) & (held["fault_2"].fillna("") == "")]
@@ -200,9 +227,13 @@ def speed(lib: Any) -> str:
 
 
 def report(res: dict[str, Any], title: str) -> list[str]:
-    lines = [f"**{title}**: false alarms on {int((res['n']))} runs' healthy share: "
+    lines = [f"**{title}**: false alarms on {int(res['n'])} runs' healthy share: "
              f"{_pct(res['far'])}; by temperature: "
              + ", ".join(f"{k} {_pct(v)}" for k, v in res["far_by_temp"].items()), ""]  # fmt: skip
+    a, na = res["far_near_library_speed"]
+    b_, nb = res["far_between_speeds"]
+    lines += [f"Diagnostic split of the healthy runs by speed scale: within 0.01 of the library's "
+              f"0.95/1.05: {_pct(a)} of {na}; between them: {_pct(b_)} of {nb}.", ""]  # fmt: skip
     b = res["bands"].copy()
     lines.append("| kind | severity band | runs | detected | isolated (top) | in ambiguity "
                  "group | unknown | severity MAE | interval coverage |")  # fmt: skip
@@ -227,10 +258,11 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--markdown", type=Path)
     ap.add_argument("--rate", type=float, default=0.01)
     ap.add_argument("--no-novelty", action="store_true")
+    ap.add_argument("--novelty-faults", nargs="*", help="faults left out in turn (default all)")
     ap.add_argument("--speed", action="store_true", help="also time one warm diagnosis")
     args = ap.parse_args(argv)
     import pumpfdi
-    from pumpfdi.diagnosis.diagnoser import Diagnoser
+    from pumpfdi.diagnosis.api import DiagnosisOptions, fitted
 
     if not args.heldout.is_file():
         sys.path.insert(0, str(HERE))
@@ -240,14 +272,16 @@ def main(argv: list[str] | None = None) -> int:
     held = pd.read_parquet(args.heldout)
     lib = pumpfdi.open_library(args.library)
     t0 = time.perf_counter()
-    model = Diagnoser(false_alarm_rate=args.rate).fit(lib.table)
+    model = fitted(lib, DiagnosisOptions(false_alarm_rate=args.rate))  # cached on disk
     t_fit = time.perf_counter() - t0
     ev = evaluate(model, held)
+    ev.to_parquet(args.heldout.with_suffix(".eval.parquet"))
     ours = summarise(ev, held)
     rf = baseline(lib.table, held)
     lines = [
         f"Library `{Path(args.library).name}` ({len(lib.table)} cases), held-out campaign "
-        f"{len(held)} runs; diagnoser fit {t_fit:.0f} s; false-alarm setting {args.rate:g}.",
+        f"{len(held)} runs; diagnoser fit (or cache load) {t_fit:.0f} s; false-alarm setting "
+        f"{args.rate:g}.",
         "",
         f"Features selected: {len(model.features_)} of {len(model.candidates_)} "
         f"({', '.join(model.features_)}); conditions {', '.join(model.conditions_)}.",
@@ -256,16 +290,14 @@ def main(argv: list[str] | None = None) -> int:
     lines += report(ours, "pumpfdi diagnose")
     lines += report(rf, "plain random forest, raw indicators, same library")
     lines += ["Confusion, single faults (rows: truth, columns: top candidate or state):", "",
-              ours["confusion"].to_markdown(), "",
-              "Random forest, same runs:", "", rf["confusion"].to_markdown(), ""]  # fmt: skip
+              md_table(ours["confusion"]), "",
+              "Random forest, same runs:", "", md_table(rf["confusion"]), ""]  # fmt: skip
     if not args.no_novelty:
-        nov = novelty(lib.table, held, args.rate)
+        nov = novelty(lib.table, held, args.rate, args.novelty_faults)
         lines += ["Novelty (each fault left out of the fit; its held-out runs):", "",
-                  nov.to_markdown(index=False, floatfmt=".3f"), "",
-                  f"Overall unknown: {_pct(float(np.average(nov['unknown'], weights=nov['n'])))}; "
-                  f"at severity >= 0.25: "
-                  f"{_pct(float(np.average(nov[nov.band != '0.15-0.25']['unknown'], weights=nov[nov.band != '0.15-0.25']['n'])))}.",
-                  ""]  # fmt: skip
+                  md_table(nov, index=False), "",
+                  f"Overall unknown: {_pct(_wavg(nov))}; at severity >= 0.25: "
+                  f"{_pct(_wavg(nov[nov.band != '0.15-0.25']))}.", ""]  # fmt: skip
     if args.speed:
         lines += ["| what | time | ratio | ratio |", "|---|---|---|---|", speed(lib), ""]
     text = "\n".join(lines)

@@ -19,7 +19,7 @@ import pytest
 NB_DIR = Path(__file__).resolve().parents[1] / "notebooks"
 NOTEBOOKS = sorted(NB_DIR.glob("*.ipynb"))
 # the four walkthroughs the project ships (DESIGN.md: "notebooks/ executed walkthroughs")
-EXPECTED = ("01_physics", "02_virtual_prototype", "03_replay", "04_signatures")
+EXPECTED = ("01_physics", "02_virtual_prototype", "03_replay", "04_signatures", "05_diagnosis")
 SEEDS = ("000_d20ade2252bb5709.txt", "001_5fed4d758220a839.txt", "002_32ae803d20fa2a0a.txt",
          "003_d91e7a90c08e2f43.txt")  # fmt: skip
 # modules a notebook may import besides pumpfdi: the standard library pieces used and the

@@ -54,8 +54,9 @@ def test_bearing_fault_is_isolated_and_sized(tiny) -> None:
 
 def test_json_form_has_the_documented_stable_keys(tiny) -> None:
     d = pumpfdi.diagnose(tiny.bearing, tiny.lib, options=tiny.options).to_dict()
-    for key in ("state", "candidates", "ambiguity", "detection", "novelty", "conditions",
-                "residuals", "drivers", "nearest", "ekf", "skipped", "notes", "provenance"):  # fmt: skip
+    keys = ("state", "candidates", "ambiguity", "detection", "novelty", "conditions", "residuals",
+            "drivers", "nearest", "ekf", "skipped", "notes", "provenance")  # fmt: skip
+    for key in keys:
         assert key in d
     assert set(d["candidates"][0]) == {"fault", "probability", "severity", "severity_interval"}
     probs = [c["probability"] for c in d["candidates"]]
@@ -123,16 +124,16 @@ def _copy_with_manifest(tiny, tmp_path: Path, **changes) -> Path:
 
 def test_library_of_another_pump_is_refused(tiny, tmp_path: Path) -> None:
     lib = _copy_with_manifest(tiny, tmp_path, pump_id="swash-10")
-    with pytest.raises(InputError, match="library built for pump 'swash-10'.*eha-mbd7"):
+    with pytest.raises(InputError, match=r"library built for pump 'swash-10'.*eha-mbd7"):
         pumpfdi.diagnose(tiny.healthy, lib, options=tiny.options)
 
 
 def test_library_of_other_indicator_versions_is_refused(tiny, tmp_path: Path) -> None:
     lib = _copy_with_manifest(tiny, tmp_path, indicators="2.0.0")
-    with pytest.raises(InputError, match="built with indicators 2.0.0"):
+    with pytest.raises(InputError, match=r"built with indicators 2\.0\.0"):
         pumpfdi.diagnose(tiny.healthy, lib, options=tiny.options)
     lib2 = _copy_with_manifest(tiny, tmp_path / "b", features={"conditions": "conditions/0.1"})
-    with pytest.raises(InputError, match="feature block 'conditions' is version conditions/0.1"):
+    with pytest.raises(InputError, match=r"feature block 'conditions' is version conditions/0\.1"):
         pumpfdi.diagnose(tiny.healthy, lib2, options=tiny.options)
 
 

@@ -181,9 +181,7 @@ def test_novelty_flags_a_direction_no_training_class_takes() -> None:
 def test_fault_classifier_gives_calibrated_probabilities_on_separable_classes() -> None:
     rng = np.random.default_rng(7)
     n = 60
-    z = np.vstack(
-        [rng.standard_normal((n, 3)) + m for m in ([0, 0, 0], [10, 0, 0], [0, 10, 0])]
-    )
+    z = np.vstack([rng.standard_normal((n, 3)) + m for m in ([0, 0, 0], [10, 0, 0], [0, 10, 0])])
     y = np.repeat(["healthy", "a", "b"], n)
     clf = make_fault_classifier().fit(z, y)
     p = clf.predict_proba(np.array([[10.0, 0.0, 0.0], [0.0, 10.0, 0.0]]))

@@ -108,3 +108,53 @@ def test_speed_scale_keeps_the_profile_shape() -> None:
     c = scaled_profile(load_profile("constant"), 0.5)
     # constant profile: 10366 rpm (003 Fig. 7) halved
     assert c.operating_point["speed_rad_s"] == pytest.approx(0.5 * 10366.0 * math.pi / 30.0)
+
+
+def test_nominal_seeds_scopes_and_features_of_a_design(tmp_path: Path) -> None:
+    # healthy cases at their own seeds, scope variants rotated over a fault's cases, and the
+    # feature blocks entering the case keys (diagnosis library design, issue 8)
+    design = SweepDesign(
+        faults=("piston_bore_wear", "fluid_aeration"),
+        severities=(0.5, 1.0),
+        seeds=(0,),
+        nominal_seeds=(0, 1, 2, 3),
+        conditions=({"temp_k": 313.15}, {"temp_k": 343.15}),
+        scopes={"piston_bore_wear": ({"piston": 0}, {"piston": 3})},
+    )
+    got = cases(design, [*FAULTS, "piston_bore_wear"])
+    # per condition: 4 nominal + 2 faults x 2 severities at seed 0 -> (4 + 4) x 2 = 16
+    assert len(got) == 16
+    assert sum(c.fault_mode == "nominal" for c in got) == 8
+    pistons = [(c.condition_id, c.faults[0][1], c.scope_of("piston_bore_wear")["piston"])
+               for c in got if c.fault_mode == "piston_bore_wear"]  # fmt: skip
+    # condition 0 starts at variant 0, condition 1 at variant 1: each severity meets both
+    assert pistons == [("c0", 0.5, 0), ("c0", 1.0, 3), ("c1", 0.5, 3), ("c1", 1.0, 0)]
+    assert all(c.scopes == () for c in got if c.fault_mode == "fluid_aeration")
+    # the design round-trips through its manifest form, and the TOML form reads the same
+    assert SweepDesign.from_dict(design.to_dict()) == design
+    toml = tmp_path / "d.toml"
+    toml.write_text(
+        '[sweep]\nfaults = ["piston_bore_wear", "fluid_aeration"]\nseverities = [0.5, 1.0]\n'
+        "seeds = [0]\nnominal_seeds = 4\n[conditions]\ntemp_degc = [40.0, 70.0]\n"
+        "[scopes]\npiston_bore_wear = [{piston = 0}, {piston = 3}]\n"
+    )
+    assert load_design(toml) == design
+    # a design without the new fields keeps its old dictionary (and so its case keys)
+    assert "scopes" not in SweepDesign().to_dict() and "features" not in SweepDesign().to_dict()
+    c = got[0]
+    prof = {"id": "p", "knots": {"time_s": [0.0, 1.0]}}
+    kw = dict(params_hash="h", faulted_params_hash="h", fault_definitions=[], profile=prof,
+              design=design)  # fmt: skip
+    assert case_key(c, **kw) == case_key(c, **kw, features={})
+    assert case_key(c, **kw) != case_key(c, **kw, features={"conditions": "conditions/1.0.0"})
+    with pytest.raises(ConfigError, match=r"scopes\.fluid_aeration"):
+        SweepDesign(scopes={"fluid_aeration": ()})
+
+
+def test_a_design_with_feature_blocks_needs_their_hooks(tmp_path: Path) -> None:
+    from pumpfdi.signatures.build import build_library
+
+    design = SweepDesign(faults=("fluid_aeration",), seeds=(0,), features=("conditions",))
+    with pytest.raises(ConfigError, match="block 'conditions' needs its feature hook"):
+        build_library(design, tmp_path / "lib", progress=False)
+    assert not (tmp_path / "lib").exists()  # refused before anything is written

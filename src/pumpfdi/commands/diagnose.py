@@ -78,9 +78,7 @@ def load_input(path: str, map_: str | None = None, dbc: str | None = None) -> An
 def _options(args: argparse.Namespace) -> Any:
     from pumpfdi.diagnosis.api import DiagnosisOptions
 
-    return DiagnosisOptions(
-        false_alarm_rate=args.false_alarm_rate, novelty_rate=args.novelty_rate
-    )
+    return DiagnosisOptions(false_alarm_rate=args.false_alarm_rate, novelty_rate=args.novelty_rate)
 
 
 def diagnose_file(task: dict[str, Any]) -> dict[str, Any]:

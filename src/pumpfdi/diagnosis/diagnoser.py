@@ -457,15 +457,29 @@ class Diagnoser:
 
         pipe = make_fault_classifier(self.classifier)
         pipe.steps[-1] = ("classifier", pipe.steps[-1][1].estimator)  # no calibration here
-        k = min(self.n_splits, len(np.unique(groups)))
+        from sklearn.model_selection import StratifiedKFold
+
+        from pumpfdi.diagnosis.residuals import MIN_CONDITIONS
+
         fitted = clone(pipe).fit(z, labels)
         classes_fit = list(fitted.classes_)
-        if k < 2:
-            proba = fitted.predict_proba(z)
-        else:
-            proba = cross_val_predict(
-                pipe, z, labels, groups=groups, cv=GroupKFold(k), method="predict_proba"
-            )
+        _, counts = np.unique(labels, return_counts=True)
+        k = min(self.n_splits, len(np.unique(groups)))
+        with warnings.catch_warnings():
+            # a fold whose training rows lack a class (a fault at few conditions) predicts it
+            # with probability 0 there: a pessimistic out-of-fold estimate, which is the point
+            warnings.filterwarnings("ignore", message="Number of classes in training fold")
+            if k >= MIN_CONDITIONS:
+                cv: Any = GroupKFold(k)
+                proba = cross_val_predict(
+                    pipe, z, labels, groups=groups, cv=cv, method="predict_proba"
+                )
+            elif counts.min() >= 2:  # too few conditions to leave out: stratified folds
+                cv = StratifiedKFold(int(min(self.n_splits, counts.min())), shuffle=True,
+                                     random_state=0)  # fmt: skip
+                proba = cross_val_predict(pipe, z, labels, cv=cv, method="predict_proba")
+            else:
+                proba = fitted.predict_proba(z)
         pred = np.asarray(classes_fit)[np.argmax(proba, axis=1)]
         p_not = 1.0 - proba[:, classes_fit.index(HEALTHY)]
         classes = sorted(set(labels))

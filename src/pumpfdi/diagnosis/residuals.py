@@ -49,9 +49,46 @@ LOG_CHI2_1_MEAN: Final = -(0.5772156649015329 + math.log(2.0))
 LOG_RANGE: Final = 1.5
 
 
-def _design(c: FloatArray, degree: int) -> FloatArray:
-    out: FloatArray = PolynomialFeatures(degree, include_bias=True).fit_transform(c)
+def _design(c: FloatArray, degree: int, max_power: Any = None) -> FloatArray:
+    """Polynomial terms of the standardised condition, without the terms whose power in a
+    condition column exceeds ``max_power`` of that column."""
+    poly = PolynomialFeatures(degree, include_bias=True).fit(c)
+    out: FloatArray = poly.transform(c)
+    if max_power is not None:
+        keep = np.all(poly.powers_ <= np.asarray(max_power)[None, :], axis=1)
+        out = out[:, keep]
     return out
+
+
+#: A gap wider than this fraction of a condition column's range separates two of its levels.
+LEVEL_GAP: Final = 0.05
+
+
+def condition_levels(c: FloatArray) -> npt.NDArray[np.int64]:
+    """Distinct levels of each condition column (a sweep grid has a few; a measured,
+    continuously spread column counts as many as it has rows).
+
+    A polynomial term of power ``p`` in a column is identifiable only with more than ``p``
+    levels: with two charge pressures a square term would be fitted to the measurement noise
+    of the charge within each level and blow up between them.
+
+    Examples
+    --------
+    >>> c = np.array([[0.95, 30.0], [0.9501, 55.0], [1.05, 80.0], [1.0499, 42.0]])
+    >>> condition_levels(c).tolist()
+    [2, 4]
+    """
+    out = []
+    for col in c.T:
+        v = np.sort(col[np.isfinite(col)])
+        span = float(v[-1] - v[0]) if v.size else 0.0
+        if span <= 0.0:
+            out.append(1)
+            continue
+        big = int(np.sum(np.diff(v) > LEVEL_GAP * span))
+        spread_out = big + 1 >= v.size or big == 0
+        out.append(v.size if spread_out else big + 1)
+    return np.asarray(out, dtype=np.int64)
 
 
 def _lstsq(a: FloatArray, y: FloatArray, ridge: float) -> FloatArray:
@@ -103,6 +140,9 @@ class NominalResiduals(TransformerMixin, BaseEstimator):  # type: ignore[misc]
         Floor of sigma per indicator (transformed units). [-]
     degree_ : ndarray of int
         Polynomial degree chosen per indicator. [-]
+    max_power_ : ndarray of int
+        Highest power of each condition column in the polynomial: its number of levels minus
+        one (:func:`condition_levels`). [-]
     cond_min_, cond_max_ : ndarray
         Range of the conditions seen in ``fit`` (the surrogate interpolates inside it).
     """
@@ -200,9 +240,11 @@ class NominalResiduals(TransformerMixin, BaseEstimator):  # type: ignore[misc]
         self.floor_ = np.where(self.log_columns_, 1e-3 * np.nan_to_num(pos_min, nan=1.0), 0.0)
         g = self._g(v)
         c = self._cond(x)
-        a_scale = _design(c, int(self.scale_degree)) if k else np.ones((x.shape[0], 1))
+        self.max_power_ = np.maximum(condition_levels(c_raw) - 1, 0)
+        mp = self.max_power_
+        a_scale = _design(c, int(self.scale_degree), mp) if k else np.ones((x.shape[0], 1))
         degrees = list(range(1, int(self.degree) + 1)) if k else [0]
-        designs = {d: _design(c, d) if k else np.ones((x.shape[0], 1)) for d in degrees}
+        designs = {d: _design(c, d, mp) if k else np.ones((x.shape[0], 1)) for d in degrees}
         folds = [(tr, inside(c_raw, tr, te)) for tr, te in self._folds(x.shape[0], groups)]
         n_mean = designs[max(degrees)].shape[1]
         self.mean_coef_ = np.zeros((n_mean, n_ind))
@@ -282,8 +324,9 @@ class NominalResiduals(TransformerMixin, BaseEstimator):  # type: ignore[misc]
             return mu_p, sig_p
         k = self.n_conditions
         c = self._cond(x)
-        a_mean = _design(c, int(self.degree)) if k else np.ones((x.shape[0], 1))
-        a_scale = _design(c, int(self.scale_degree)) if k else np.ones((x.shape[0], 1))
+        mp = self.max_power_
+        a_mean = _design(c, int(self.degree), mp) if k else np.ones((x.shape[0], 1))
+        a_scale = _design(c, int(self.scale_degree), mp) if k else np.ones((x.shape[0], 1))
         mu: FloatArray = a_mean @ self.mean_coef_
         sigma: FloatArray = np.maximum(
             np.exp(np.clip(0.5 * (a_scale @ self.scale_coef_), -300.0, 300.0)), self.sigma_floor_

@@ -8,8 +8,9 @@ and how severe (isolation, severity), with the ambiguity groups and the explanat
 
 Fitting a Diagnoser to a library takes seconds to a minute; it is done once per library and
 option set and cached in the process and on disk (``$PUMPFDI_CACHE_DIR``, default
-``~/.cache/pumpfdi``; a pickle keyed by the library hash, the model version and the
-scikit-learn version, written atomically and only ever read back by pumpfdi itself).
+``~/.cache/pumpfdi``; a pickle keyed by the library hash, the model version, the digest of
+the diagnosis sources and the scikit-learn version, written atomically and only ever read
+back by pumpfdi itself).
 """
 
 from __future__ import annotations
@@ -162,6 +163,16 @@ def check_library(library: Library, pump_id: str | None) -> list[str]:
     return notes
 
 
+def code_digest() -> str:
+    """SHA-256 (16 hex digits) of the diagnosis package's sources: a fitted model from other
+    code is never loaded from the cache (the model version alone may lag a code change)."""
+    h = hashlib.sha256()
+    for f in sorted(Path(__file__).resolve().parent.glob("*.py")):
+        h.update(f.name.encode())
+        h.update(f.read_bytes())
+    return h.hexdigest()[:16]
+
+
 def _cache_dir() -> Path:
     return Path(os.environ.get("PUMPFDI_CACHE_DIR") or Path.home() / ".cache" / "pumpfdi")
 
@@ -171,7 +182,8 @@ def fitted(library: Library, options: DiagnosisOptions | None = None) -> Diagnos
     import sklearn
 
     opts = options or DiagnosisOptions()
-    key_src = [library_hash(library), MODEL_VERSION, sklearn.__version__, asdict(opts)]
+    key_src = [library_hash(library), MODEL_VERSION, code_digest(), sklearn.__version__,
+               asdict(opts)]  # fmt: skip
     key = hashlib.sha256(json.dumps(key_src, sort_keys=True).encode()).hexdigest()[:20]
     if key in _FITTED:
         return _FITTED[key]

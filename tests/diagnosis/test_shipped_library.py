@@ -1,5 +1,8 @@
 """The shipped diagnosis library is current, covers its design, and can set a 1 % threshold.
 
+Skipped while the library is not built (a fresh clone of a branch that changed the profile or
+the prototype before its rebuild): the command is in the skip reason.
+
 No simulation: the case keys of the shipped design (parameter set, fault files, profile, code
 and feature-block versions) must all be in the library; regenerate it with the command in
 signatures/README.md after changing any of them.
@@ -21,6 +24,11 @@ DESIGN = ROOT / "signatures" / "eha-mbd7-diagnosis.toml"
 def shipped():  # type: ignore[no-untyped-def]
     from pumpfdi.signatures.library import open_library
 
+    if not LIB.is_dir():  # built by one command (signatures/README.md), then checked here
+        pytest.skip(
+            "signatures/eha-mbd7-diagnosis is not built: pumpfdi signatures build --design "
+            "signatures/eha-mbd7-diagnosis.toml --out signatures/eha-mbd7-diagnosis"
+        )
     return open_library(LIB)
 
 

@@ -110,8 +110,10 @@ def default_library(pump_id: str) -> Library:
     if not path.is_dir():
         have = sorted(p.name for p in root.iterdir() if p.name.endswith(LIBRARY_SUFFIX))
         raise InputError(
-            f"no shipped diagnosis library for pump {pump_id!r} (shipped: "
-            f"{', '.join(have) or 'none'}); pass --library"
+            f"no diagnosis library for pump {pump_id!r} in {root} (there: "
+            f"{', '.join(have) or 'none'}); build it with `pumpfdi signatures build --design "
+            f"signatures/{pump_id}{LIBRARY_SUFFIX}.toml --out signatures/{pump_id}"
+            f"{LIBRARY_SUFFIX}` or pass --library"
         )
     return open_library(path)
 

@@ -70,8 +70,8 @@ def charge_pressure_pa(run: Run) -> float:
     >>> import pandas as pd
     >>> t = np.linspace(0.0, 0.1, 1001)
     >>> r = Run(pd.DataFrame({"time_s": t, "p_acc_pa": 50e5 + 1e7 * t}))
-    >>> round(charge_pressure_pa(r) / 1e5, 2)
-    50.02
+    >>> round(charge_pressure_pa(r) / 1e5, 3)  # median of the first 5 ms: t = 2.45 ms
+    50.245
     """
     if "p_acc_pa" not in run.data.columns or len(run.data) == 0:
         return math.nan

@@ -13,7 +13,9 @@ work on their own (scikit-learn conventions, STYLE.md 6):
 - :func:`make_fault_classifier` (:mod:`.classify`): isolation with calibrated probabilities;
 - :class:`SeverityRegressor` (:mod:`.severity`): severity with a conformal interval;
 - :class:`SignatureNovelty` (:mod:`.novelty`): novelty (``unknown``) and nearest signatures;
-- :class:`Diagnoser` (:mod:`.diagnoser`): all of them fitted to one library.
+- :class:`Diagnoser` (:mod:`.diagnoser`): all of them fitted to one library;
+- :func:`estimate_health` -> :class:`HealthEstimate`, :func:`health_features`
+  (:mod:`.estimate`): the EKF health-parameter estimation.
 """
 
 from __future__ import annotations
@@ -22,6 +24,12 @@ from pumpfdi.diagnosis.api import DiagnosisOptions, diagnose, fitted, library_ha
 from pumpfdi.diagnosis.classify import SignedLog, make_baseline_classifier, make_fault_classifier
 from pumpfdi.diagnosis.detect import HealthDetector, conformal_threshold
 from pumpfdi.diagnosis.diagnoser import MODEL_VERSION, Diagnoser
+from pumpfdi.diagnosis.estimate import (
+    EkfSettings,
+    HealthEstimate,
+    estimate_health,
+    health_features,
+)
 from pumpfdi.diagnosis.features import feature_blocks, measure
 from pumpfdi.diagnosis.novelty import SignatureNovelty
 from pumpfdi.diagnosis.residuals import NominalResiduals, surrogate_error
@@ -34,15 +42,19 @@ __all__ = [
     "Diagnoser",
     "Diagnosis",
     "DiagnosisOptions",
+    "EkfSettings",
     "HealthDetector",
+    "HealthEstimate",
     "NominalResiduals",
     "SeverityRegressor",
     "SignatureNovelty",
     "SignedLog",
     "conformal_threshold",
     "diagnose",
+    "estimate_health",
     "feature_blocks",
     "fitted",
+    "health_features",
     "library_hash",
     "make_baseline_classifier",
     "make_fault_classifier",

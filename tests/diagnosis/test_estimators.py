@@ -25,31 +25,13 @@ from pumpfdi.diagnosis import (
     surrogate_error,
 )
 
+
 # checks that do not apply, with the reason (parametrize_with_checks' expected_failed_checks)
-_NOT_APPLICABLE = {
-    # the detector's conformal threshold needs >= 1/alpha - 1 rows: the checks' tiny data sets
-    # (a few rows) cannot give a 1 % threshold, which fit refuses by design
-}
-
-
 def _expected(est: object) -> dict[str, str]:
-    if isinstance(est, HealthDetector):
-        return {
-            "check_outliers_fit_predict": "the conformal threshold is not the contamination "
-            "quantile of the training scores the check expects",
-            "check_outliers_train": "as above: decisions follow the out-of-fold threshold",
-        }
-    if isinstance(est, SignatureNovelty):
-        return {
-            "check_outliers_fit_predict": "out-of-fold conformal threshold, not contamination",
-            "check_outliers_train": "out-of-fold conformal threshold, not contamination",
-        }
     if isinstance(est, SeverityRegressor):
         return {
             "check_regressors_train": "a severity in [0, 1]: predictions are clipped, the "
             "check's unbounded targets are not severities",
-            "check_regressor_data_not_an_array": "GP hyper-parameter optimisation differs in "
-            "the last digits between list and array input",
         }
     return {}
 

@@ -38,7 +38,15 @@ from pumpfdi.parallel import Terminated, interrupt_on_signals
 _DISK_ERRNOS = frozenset({errno.ENOSPC, errno.EDQUOT, errno.EFBIG})
 
 #: Subcommand modules, in the order ``--help`` lists them.
-COMMANDS: tuple[str, ...] = ("params", "replay", "convert", "simulate", "signatures", "vibro")
+COMMANDS: tuple[str, ...] = (
+    "params",
+    "replay",
+    "convert",
+    "simulate",
+    "signatures",
+    "vibro",
+    "diagnose",
+)
 
 
 def _command_modules() -> list[ModuleType]:

@@ -31,6 +31,7 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_valida
 
 from pumpfdi.errors import ConfigError, PumpfdiError, where
 from pumpfdi.run import channel_unit, is_channel
+from pumpfdi.tomlio import loads_toml, read_text_file
 from pumpfdi.units import conversion
 
 Source = Literal["can", "mcap", "table", "mdf"]
@@ -361,8 +362,8 @@ def shipped_maps() -> dict[str, Path]:
     folder = data_path("")
     for p in sorted(folder.glob("*.toml")):
         try:
-            meta = tomllib.loads(p.read_text(encoding="utf-8")).get("meta", {})
-        except (OSError, tomllib.TOMLDecodeError):
+            meta = loads_toml(p.read_text(encoding="utf-8"), str(p)).get("meta", {})
+        except (OSError, tomllib.TOMLDecodeError, ConfigError):
             continue
         out[str(meta.get("id", p.stem))] = p
     return out
@@ -441,7 +442,7 @@ def parse_map(text: str, path: str | PathLike[str] = "<map>") -> ChannelMap:
     """
     p = Path(path)
     try:
-        raw = tomllib.loads(text)
+        raw = loads_toml(text, where(p))
     except tomllib.TOMLDecodeError as exc:
         raise ConfigError(f"{where(p)}: not valid TOML ({exc})") from exc
     try:
@@ -485,7 +486,7 @@ def load_map(spec: str | PathLike[str]) -> ChannelMap:
     if p.is_dir():
         raise ConfigError(f"{where(p)}: is a directory, not a channel map file")
     try:
-        text = p.read_text(encoding="utf-8")
+        text = read_text_file(p, where(p))  # bounded, never blocks on a FIFO
     except (OSError, UnicodeDecodeError) as exc:
         raise ConfigError(f"{where(p)}: cannot read ({exc})") from exc
     return parse_map(text, p)

@@ -148,3 +148,18 @@ def test_registry_entries_complete() -> None:
             assert f.provenance[key]
     with pytest.raises(ConfigError):
         fl.fit_walther(1e-6, 300.0, 5e-6, 350.0)
+
+
+def test_density_ratio_is_the_integral_of_the_tangent_modulus():
+    # d ln(rho) / dp = 1 / K(p): the ratio kernel differentiated numerically equals the inverse
+    # tangent modulus (central difference, truncation ~ (dp / K)^2 -> rel 1e-9 allowed)
+    from pumpfdi.physics.fluid import liquid_density_ratio, tangent_bulk_modulus_pa
+
+    for p in (1e5, 5e6, 3e7):
+        dp = 1e3
+        up = liquid_density_ratio(p + dp, 101325.0, 1.3e9, 8.0)
+        dn = liquid_density_ratio(p - dp, 101325.0, 1.3e9, 8.0)
+        dlnrho = (np.log(up) - np.log(dn)) / (2 * dp)
+        assert dlnrho == pytest.approx(1.0 / tangent_bulk_modulus_pa(p, 1.3e9, 8.0), rel=1e-9)
+    # and it is 1 at the reference pressure exactly
+    assert liquid_density_ratio(101325.0, 101325.0, 1.3e9, 8.0) == 1.0

@@ -43,6 +43,7 @@ __all__ = [
     "KERNELS",
     "FluidProperties",
     "barus_viscosity_factor",
+    "bulk_modulus_at_temperature_pa",
     "density_kg_m3",
     "dynamic_viscosity_pa_s",
     "effective_bulk_modulus_pa",
@@ -51,6 +52,8 @@ __all__ = [
     "fluid_properties",
     "kinematic_viscosity_m2_s",
     "liquid_bulk_modulus_pa",
+    "liquid_density_ratio",
+    "tangent_bulk_modulus_pa",
     "walther_kinematic_viscosity_m2_s",
 ]
 
@@ -359,6 +362,131 @@ def barus_viscosity_factor(p_pa: Any, pressure_viscosity_1_pa: Any) -> Any:
 
 
 @jitable
+def bulk_modulus_at_temperature_pa(
+    temp_k: Any,
+    bulk_modulus_ref_pa: Any,
+    bulk_modulus_temp_coeff_1_k: Any,
+    temp_ref_k: Any,
+) -> Any:
+    """Zero-pressure tangent bulk modulus of the air-free liquid at a temperature.
+
+    Parameters
+    ----------
+    temp_k : float or ndarray
+        Temperature. [K]
+    bulk_modulus_ref_pa : float or ndarray
+        Tangent modulus at ``temp_ref_k`` and zero pressure ``K0``. [Pa]
+    bulk_modulus_temp_coeff_1_k : float or ndarray
+        ``c = -d ln K0 / dT``. [1/K]
+    temp_ref_k : float or ndarray
+        Reference temperature. [K]
+
+    Returns
+    -------
+    float or ndarray
+        ``K_T = K0 exp(-c (T - T0))``. [Pa]
+
+    Notes
+    -----
+    The temperature factor of the Murnaghan modulus of :func:`liquid_bulk_modulus_pa` [1]_:
+
+    .. math:: K_T = K_0 e^{-c (T - T_0)}
+
+    References
+    ----------
+    .. [1] H. Gholizadeh, R. Burton, and G. Schoenau, "Fluid bulk modulus: a literature survey,"
+       *Int. J. Fluid Power*, vol. 12, no. 3, pp. 5-15, 2011,
+       doi: 10.1080/14399776.2011.10781033.
+
+    Examples
+    --------
+    >>> float(bulk_modulus_at_temperature_pa(313.15, 1.4e9, 6e-3, 313.15))
+    1400000000.0
+    """
+    return bulk_modulus_ref_pa * np.exp(-bulk_modulus_temp_coeff_1_k * (temp_k - temp_ref_k))
+
+
+@jitable
+def tangent_bulk_modulus_pa(p_pa: Any, bulk_modulus_t_pa: Any, bulk_modulus_slope: Any) -> Any:
+    """Tangent bulk modulus of the air-free liquid, linear in pressure (Murnaghan).
+
+    Parameters
+    ----------
+    p_pa : float or ndarray
+        Absolute pressure. [Pa]
+    bulk_modulus_t_pa : float or ndarray
+        Zero-pressure modulus at the temperature, :func:`bulk_modulus_at_temperature_pa`. [Pa]
+    bulk_modulus_slope : float or ndarray
+        ``K' = dK/dp``. [-]
+
+    Returns
+    -------
+    float or ndarray
+        ``K = K_T + K' p``. [Pa]
+
+    Notes
+    -----
+    .. math:: K(p) = K_T + K' p
+
+    References
+    ----------
+    .. [1] H. Gholizadeh, R. Burton, and G. Schoenau, *Int. J. Fluid Power*, vol. 12, no. 3,
+       pp. 5-15, 2011, doi: 10.1080/14399776.2011.10781033.
+
+    Examples
+    --------
+    >>> float(tangent_bulk_modulus_pa(10e6, 1.4e9, 8.0))
+    1480000000.0
+    """
+    return bulk_modulus_t_pa + bulk_modulus_slope * p_pa
+
+
+@jitable
+def liquid_density_ratio(
+    p_pa: Any, p_ref_pa: Any, bulk_modulus_t_pa: Any, bulk_modulus_slope: Any
+) -> Any:
+    """Density of the air-free liquid at ``p`` over its density at ``p_ref`` (same temperature).
+
+    Parameters
+    ----------
+    p_pa : float or ndarray
+        Absolute pressure. [Pa]
+    p_ref_pa : float or ndarray
+        Reference pressure. [Pa]
+    bulk_modulus_t_pa : float or ndarray
+        Zero-pressure modulus at the temperature, :func:`bulk_modulus_at_temperature_pa`. [Pa]
+    bulk_modulus_slope : float or ndarray
+        ``K'``, > 0. [-]
+
+    Returns
+    -------
+    float or ndarray
+        ``rho(p) / rho(p_ref)``. [-]
+
+    Notes
+    -----
+    Exact integration of ``d rho / rho = dp / K(p)`` with the tangent modulus of
+    :func:`tangent_bulk_modulus_pa`:
+
+    .. math:: \\frac{\\rho(p)}{\\rho(p_0)} = \\left(\\frac{K_T + K' p}{K_T + K' p_0}\\right)^{1/K'}
+
+    References
+    ----------
+    .. [1] H. Gholizadeh, R. Burton, and G. Schoenau, *Int. J. Fluid Power*, vol. 12, no. 3,
+       pp. 5-15, 2011, doi: 10.1080/14399776.2011.10781033.
+
+    Examples
+    --------
+    >>> round(float(liquid_density_ratio(35e6, 101325.0, 1.4e9, 8.0)), 6)  # +2.3 % at 350 bar
+    1.022978
+    """
+    ratio = tangent_bulk_modulus_pa(p_pa, bulk_modulus_t_pa, bulk_modulus_slope) / (
+        tangent_bulk_modulus_pa(p_ref_pa, bulk_modulus_t_pa, bulk_modulus_slope)
+    )
+    return np.exp(np.log(ratio) / bulk_modulus_slope)
+
+
+@jitable
 def liquid_bulk_modulus_pa(
     p_pa: Any,
     temp_k: Any,
@@ -407,10 +535,10 @@ def liquid_bulk_modulus_pa(
     >>> float(liquid_bulk_modulus_pa(10e6, 313.15, 1.4e9, 8.0, 6e-3, 313.15))
     1480000000.0
     """
-    return (
-        bulk_modulus_ref_pa * np.exp(-bulk_modulus_temp_coeff_1_k * (temp_k - temp_ref_k))
-        + bulk_modulus_slope * p_pa
+    k_t = bulk_modulus_at_temperature_pa(
+        temp_k, bulk_modulus_ref_pa, bulk_modulus_temp_coeff_1_k, temp_ref_k
     )
+    return tangent_bulk_modulus_pa(p_pa, k_t, bulk_modulus_slope)
 
 
 @jitable
@@ -474,12 +602,13 @@ def density_kg_m3(
     ...                           1.4e9, 8.0, 6e-3)), 9)
     830.0
     """
-    k_t = bulk_modulus_ref_pa * np.exp(-bulk_modulus_temp_coeff_1_k * (temp_k - temp_ref_k))
-    ratio = (k_t + bulk_modulus_slope * p_pa) / (k_t + bulk_modulus_slope * p_ref_pa)
+    k_t = bulk_modulus_at_temperature_pa(
+        temp_k, bulk_modulus_ref_pa, bulk_modulus_temp_coeff_1_k, temp_ref_k
+    )
     return (
         density_ref_kg_m3
         * np.exp(-thermal_expansion_1_k * (temp_k - temp_ref_k))
-        * np.exp(np.log(ratio) / bulk_modulus_slope)
+        * liquid_density_ratio(p_pa, p_ref_pa, k_t, bulk_modulus_slope)
     )
 
 
@@ -546,7 +675,10 @@ def effective_bulk_modulus_pa(
 KERNELS: Final = (
     walther_kinematic_viscosity_m2_s,
     barus_viscosity_factor,
+    bulk_modulus_at_temperature_pa,
+    tangent_bulk_modulus_pa,
     liquid_bulk_modulus_pa,
+    liquid_density_ratio,
     density_kg_m3,
     effective_bulk_modulus_pa,
 )

@@ -10,8 +10,10 @@ its order with an approximate Jacobian, which the analytic Jacobian of
 :mod:`pumpfdi.prototype.rhs` is (capacitance derivatives are dropped). Everything (RHS,
 Jacobian, LU, step control, dense output) runs inside numba, with no Python call per step.
 
-Dense output: cubic Hermite interpolation between accepted steps, at the requested sample times;
-the algebraic outputs are evaluated at the interpolated states.
+Dense output between accepted steps, at the requested sample times: cubic Hermite for the
+non-stiff components, linear for the components that are stiff over the step (:func:`_dense`:
+a stiff chamber pressure's end-point derivative carries no information about its path); the
+algebraic outputs are evaluated at the interpolated states.
 
 References
 ----------
@@ -191,6 +193,47 @@ def _block_solve(
 
 
 @njit(cache=True)
+def _dense(
+    y0: np.ndarray,
+    f0: np.ndarray,
+    s0: np.ndarray,
+    y1: np.ndarray,
+    f1: np.ndarray,
+    s1: np.ndarray,
+    dt: float,
+    x: float,
+    out: np.ndarray,
+) -> None:
+    """Dense output at ``t0 + x dt`` between two accepted steps, component by component.
+
+    A component that is stiff at either end of the step (``|J_ii| dt > 1``; ``s0``/``s1`` hold
+    ``|J_ii|`` there) is interpolated linearly; the others by the cubic Hermite interpolant of
+    their end values and end slopes ``dt f``.
+
+    Why: a chamber pressure with an open slot is a stiff state (``J_ii`` about -1e7 1/s) that
+    sits on its quasi-static value; its end-point derivative ``f = J_ii (y - y_qs)`` multiplies
+    the step's small distance from that value by ``|J_ii| dt`` (1e2 or more) and says nothing
+    about how the quasi-static value moves, so a Hermite interpolant through it swings far
+    outside the step's end values. The sampled port flow, an orifice law of the 10-100 kPa
+    chamber-to-port pressure difference, then carried spurious spikes: with Hermite output the
+    ``preflight`` flow ripple was 2.5-5x and the volumetric efficiency 2-5 % off their
+    converged values at the default tolerance (issue 10, item 2; a monotone-limited Hermite
+    was tried and was still 2.4x off). Linear interpolation of the quasi-static value is
+    second order in the step; the non-stiff states (angle, speed, closed chambers, lines) keep
+    the third-order Hermite output.
+    """
+    h00 = (1.0 + 2.0 * x) * (1.0 - x) ** 2
+    h10 = x * (1.0 - x) ** 2
+    h01 = x * x * (3.0 - 2.0 * x)
+    h11 = x * x * (x - 1.0)
+    for i in range(y0.size):
+        if max(s0[i], s1[i]) * dt > 1.0:
+            out[i] = (1.0 - x) * y0[i] + x * y1[i]
+        else:
+            out[i] = h00 * y0[i] + h10 * dt * f0[i] + h01 * y1[i] + h11 * dt * f1[i]
+
+
+@njit(cache=True)
 def _to_next_kink(theta: float, om: float, kinks: np.ndarray) -> float:
     """Angle to travel (> 0) to the next breakpoint in the direction of rotation. [rad]"""
     two_pi = 2.0 * math.pi
@@ -221,7 +264,7 @@ def integrate(
     pv: np.ndarray,
     load: int,
     drive: int,
-    rtol: float,
+    rtol: np.ndarray,
     atol: np.ndarray,
     h_max: float,
     max_angle_step: float,
@@ -268,12 +311,17 @@ def integrate(
     ynew = np.empty(ns)
     yprev = y.copy()
     fprev = np.empty(ns)
+    sprev = np.empty(ns)  # |J_ii| at the previous / current accepted point (dense output)
+    snow = np.empty(ns)
     dummy = np.empty(0)
     out = np.empty(N_OUT)
     t = t0
     evaluate(t, y, prm, clr, ecc, pt, pv, load, drive, fprev, jac, dummy, True, hs_tab)
     stats[2] += 1
     f0[:] = fprev
+    for i in range(ns):
+        snow[i] = abs(jac[i, i])
+    sprev[:] = snow
     tprev = t
     k_out = 0
     n_out = ts.size
@@ -284,13 +332,7 @@ def integrate(
             if dt <= 0.0:
                 yi[:] = y
             else:
-                x = (ts[k_out] - tprev) / dt
-                h00 = (1.0 + 2.0 * x) * (1.0 - x) ** 2
-                h10 = x * (1.0 - x) ** 2
-                h01 = x * x * (3.0 - 2.0 * x)
-                h11 = x * x * (x - 1.0)
-                for i in range(ns):
-                    yi[i] = h00 * yprev[i] + h10 * dt * fprev[i] + h01 * y[i] + h11 * dt * f0[i]
+                _dense(yprev, fprev, sprev, y, f0, snow, dt, (ts[k_out] - tprev) / dt, yi)
             ys[k_out, :] = yi
             evaluate(ts[k_out], yi, prm, clr, ecc, pt, pv, load, drive, fi, jac, out, False, hs_tab)
             outs[k_out, :] = out
@@ -374,7 +416,7 @@ def integrate(
                 ynew[i] = yn
                 if not math.isfinite(yn):
                     finite = False
-                sc = atol[i] + rtol * max(abs(y[i]), abs(yn))
+                sc = atol[i] + rtol[i] * max(abs(y[i]), abs(yn))
                 err += (ei / sc) ** 2
             err = math.sqrt(err / ns)
             if not finite or not math.isfinite(err):
@@ -384,6 +426,7 @@ def integrate(
                 accepted = True
                 yprev[:] = y
                 fprev[:] = f0
+                sprev[:] = snow
                 tprev = t
                 t = t1 if last else t + hh
                 y[:] = ynew
@@ -395,6 +438,8 @@ def integrate(
                 hh = hh * min(0.9, max(0.1, fac))
         evaluate(t, y, prm, clr, ecc, pt, pv, load, drive, f0, jac, dummy, True, hs_tab)
         stats[2] += 1
+        for i in range(ns):
+            snow[i] = abs(jac[i, i])
         for i in range(ns):
             if not math.isfinite(y[i]):
                 stats[3] = 2

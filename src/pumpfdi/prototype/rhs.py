@@ -54,7 +54,11 @@ from pumpfdi.physics.components import (
     relief_valve_opening,
 )
 from pumpfdi.physics.fluid import (
+    bulk_modulus_at_temperature_pa,
     density_kg_m3,
+    effective_bulk_modulus_pa,
+    liquid_density_ratio,
+    tangent_bulk_modulus_pa,
     walther_kinematic_viscosity_m2_s,
 )
 from pumpfdi.physics.gaps import (
@@ -206,7 +210,7 @@ def evaluate(
         prm[L.BETA_TC],
     )
     mu = nu * rho
-    k0t = prm[L.BETA_L] * math.exp(-prm[L.BETA_TC] * (temp - prm[L.T_REF]))
+    k0t = bulk_modulus_at_temperature_pa(temp, prm[L.BETA_L], prm[L.BETA_TC], prm[L.T_REF])
     cd = prm[L.CD]
     dpl = prm[L.DP_LAM]
 
@@ -597,33 +601,19 @@ def _relief(
 
 @njit(cache=True, inline="always")
 def _rho_ratio(p: float, k0t: float, prm: np.ndarray) -> float:
-    """Liquid density at ``p`` over its density at atmospheric pressure (same temperature):
-    the Murnaghan law ``((K0(T) + K' p) / (K0(T) + K' p_atm))^(1/K')`` integrated from the tangent
-    modulus of ``physics.fluid.liquid_bulk_modulus_pa``. [-]"""
-    kp = prm[L.BETA_PC]
-    x = max((k0t + kp * p) / (k0t + kp * prm[L.P_ATM]), 0.5)
-    if kp == 8.0:  # the registry's K' = 8: x^(1/8) exactly, three square roots
-        return math.sqrt(math.sqrt(math.sqrt(x)))
-    return math.exp(math.log(x) / kp)
+    """Liquid density at ``p`` over its density at atmospheric pressure (same temperature),
+    ``physics.fluid.liquid_density_ratio``; ``k0t`` from ``bulk_modulus_at_temperature_pa``. [-]"""
+    r: float = liquid_density_ratio(p, prm[L.P_ATM], k0t, prm[L.BETA_PC])
+    return r
 
 
 @njit(cache=True, inline="always")
 def _beta(p: float, k0t: float, prm: np.ndarray) -> float:
-    """Effective bulk modulus at ``p``: liquid tangent modulus ``K0(T) + K' p`` with entrained
-    air; the same laws as ``physics.fluid.liquid_bulk_modulus_pa`` and
-    ``effective_bulk_modulus_pa`` (checked value-for-value in tests/prototype), with the
-    temperature factor ``k0t = K0 exp(-c (T - T0))`` computed once per call. [Pa]"""
-    kl = k0t + prm[L.BETA_PC] * p
-    x0 = prm[L.AIR_X]
-    if x0 <= 0.0:
-        return float(kl)
-    f = 1e3  # floor of the physics kernel (smooth maximum at 1 kPa)
-    ps = 0.5 * (p + f + math.sqrt((p - f) * (p - f) + f * f))
-    n = prm[L.AIR_N]
-    ratio = prm[L.P_ATM] / ps
-    x = x0 * (ratio if n == 1.0 else math.exp(math.log(ratio) / n))
-    liq = 1.0 - x0
-    return float((liq + x) / (liq / kl + x / (n * ps)))
+    """Effective bulk modulus at ``p`` (``physics.fluid.effective_bulk_modulus_pa`` of the
+    tangent modulus ``tangent_bulk_modulus_pa``). [Pa]"""
+    kl = tangent_bulk_modulus_pa(p, k0t, prm[L.BETA_PC])
+    b: float = effective_bulk_modulus_pa(p, kl, prm[L.AIR_X], prm[L.P_ATM], prm[L.AIR_N])
+    return b
 
 
 @njit(cache=True)

@@ -25,6 +25,7 @@ from pumpfdi.physics.orifices import kidney_slot_area_m2
 from pumpfdi.prototype import integrate as ig
 from pumpfdi.prototype import layout as L
 from pumpfdi.prototype import sensors as sn
+from pumpfdi.prototype.checks import mass_imbalance
 from pumpfdi.prototype.model import (
     ActuatorSpec,
     ModelArrays,
@@ -53,12 +54,21 @@ _CHUNK_S: Final = 0.02
 class SolverSettings:
     """Settings of the ROS34PW2 integrator (:mod:`pumpfdi.prototype.integrate`).
 
+    The local error of state ``i`` is measured against ``atol_i + rtol_i |y_i|``
+    (:meth:`tolerances`). Pressures get a purely absolute tolerance,
+    ``rtol * pressure_scale_pa``: every flow of the model is driven by a pressure
+    *difference* (a chamber sits 1-100 kPa above the port it delivers to, the case 0.1-0.3
+    bar above the accumulator), so a relative tolerance on the absolute pressure (1.5 kPa at
+    150 bar and rtol 1e-4) allowed flow errors of 5-20 % and made the indicators depend on the
+    tolerance (issue 10, item 2). The other states are scaled by their range.
+
     Attributes
     ----------
     rtol : float
         Relative tolerance of the local error. [-]
     pressure_scale_pa : float
-        Absolute tolerance of pressures is ``rtol * pressure_scale_pa``. [Pa]
+        Pressure range whose ``rtol`` fraction is the absolute error allowed on every
+        pressure state (chambers, lines, case, accumulator). [Pa]
     max_step_s : float
         Largest step. [s]
     max_port_fraction : float
@@ -66,23 +76,31 @@ class SolverSettings:
     """
 
     rtol: float = 1e-4
-    pressure_scale_pa: float = 1e5
+    pressure_scale_pa: float = 1e6
     max_step_s: float = 1e-3
     max_port_fraction: float = 0.5
 
-    def atol(self, n: int) -> np.ndarray:
-        """Absolute tolerance per state (SI). [state units]"""
+    def tolerances(self, n: int) -> tuple[np.ndarray, np.ndarray]:
+        """Absolute and relative tolerance per state (SI). [state units], [-]"""
         _, _, _, _, i_xb, i_vb, i_xr, i_vr = L.offsets(n)
-        a = np.full(L.n_states(n), self.rtol * self.pressure_scale_pa)
-        a[L.TH] = self.rtol
+        ns = L.n_states(n)
+        a = np.empty(ns)
+        r = np.full(ns, self.rtol)
+        a[L.P0 : L.P0 + n + 4] = self.rtol * self.pressure_scale_pa
+        r[L.P0 : L.P0 + n + 4] = 0.0
+        a[L.TH] = self.rtol  # 1 rad range
         a[L.OM] = self.rtol * 10.0
         # barrel: 1e-8 m on the lift at rtol 1e-4 (0.1 % of the film; its lightly damped axial
         # mode would otherwise set the step size without changing the port flows, measured)
         a[i_xb] = self.rtol * 1e-4
-        a[i_vb] = self.rtol * 1e-1
+        a[i_vb] = self.rtol * 1e1
         a[i_xr] = self.rtol * 1e-3
         a[i_vr] = self.rtol * 1e-2
-        return a
+        return a, r
+
+    def atol(self, n: int) -> np.ndarray:
+        """Absolute tolerance per state (SI). [state units]"""
+        return self.tolerances(n)[0]
 
 
 def simulate(
@@ -228,6 +246,7 @@ def simulate(
         model, pset, settings, pt, pv, load_code, drive_code, y, ts, float(ts[-1]), progress
     )
     wall = time.perf_counter() - t_wall
+    imbalance = mass_imbalance(ts, ys, outs, model.prm, model.n_pistons)
     truth = _channels(ts, ys, outs, model.n_pistons, load_name)
     if over > 1:
         truth = _decimate(truth, over, n_samples)
@@ -258,6 +277,8 @@ def simulate(
             "rhs_calls": int(stats[2]),
             "wall_s": wall,
             "real_time_factor": duration / wall if wall > 0 else math.inf,
+            # sampled flows vs stored chamber mass, relative to the swept volume (checks.py)
+            "mass_imbalance": imbalance,
         },
         "model_options": opts.as_dict(),
         "actuator": asdict(actuator or ActuatorSpec()) if load_name == "actuator" else None,
@@ -342,7 +363,7 @@ def _integrate(
     stats = np.zeros(4)
     hs = hydrostatic_table(model.prm, n)
     kinks = slot_kinks_rad(pump)
-    atol = settings.atol(n)
+    atol, rtol = settings.tolerances(n)
     max_angle = settings.max_port_fraction * pump.geometry.port_width_rad
     # sample 0: the initial state
     from pumpfdi.prototype.rhs import evaluate
@@ -364,7 +385,7 @@ def _integrate(
         k_end = int(np.searchsorted(ts, t_end + 1e-12, side="right"))
         h = ig.integrate(
             t, t_end, y, h, model.prm, model.clearance_m, model.eccentricity, pt, pv, load,
-            drive, settings.rtol, atol, settings.max_step_s, max_angle, kinks, ts[k:k_end],
+            drive, rtol, atol, settings.max_step_s, max_angle, kinks, ts[k:k_end],
             ys[k:k_end], outs[k:k_end], ig.TA, ig.TC, ig.TM, ig.TE, ig.STAGE_T, ig.GAMMA, stats,
             hs,
         )  # fmt: skip

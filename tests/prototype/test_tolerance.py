@@ -1,0 +1,61 @@
+"""Simulated results do not depend on the solver tolerance (issue 10, item 2).
+
+Representative cases of ``benchmarks/bench_tolerance.py`` (which sweeps every shipped pump and
+profile, every fault at severity 0 and 1, low pressure and 2 % air; its result is recorded in
+benchmarks/RESULTS.md): at the default solver settings every indicator and the mean port and
+drain flows lie within 2 % of an ``rtol = 1e-6`` reference (or within the absolute floors of
+``_tolerance.FLOORS`` for values near zero). The cases include those the issue measured
+failing before: ``preflight`` at 30 and 60 degC (flow ripple 0.745 / 0.417 against 0.147 /
+0.153 converged, volumetric efficiency 5 % off) and ``swash-10`` at low pressure.
+"""
+
+from __future__ import annotations
+
+import math
+
+import pytest
+
+from tests.prototype._tolerance import Case, compare, run_case
+
+RPM = math.pi / 30.0
+CASES = [
+    Case("preflight 30 degC", kwargs=(("temp_k", 303.15),)),
+    Case("preflight 60 degC", kwargs=(("temp_k", 333.15),)),
+    Case("preflight piston_bore_wear=1", faults=(("piston_bore_wear", 1.0),)),
+    Case("preflight distribution_plate_wear=1", faults=(("distribution_plate_wear", 1.0),)),
+    Case(
+        "constant 2% air",
+        profile="constant",
+        overrides=(("fluid.air_fraction", 0.02),),
+        kwargs=(("duration_s", 0.1),),
+    ),
+    Case(
+        "swash-10 low pressure",
+        pump="swash-10",
+        profile="constant",
+        kwargs=(
+            ("speed_rad_s", 1500 * RPM),
+            ("p_a_pa", 20e5),
+            ("p_b_pa", 2e5),
+            ("duration_s", 0.5),
+        ),
+    ),
+]
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("case", CASES, ids=[c.name for c in CASES])
+def test_indicators_within_2_percent_of_tight_reference(case):
+    rows = compare(run_case(case, None), run_case(case, 1e-6))
+    bad = [r for r in rows if not r[3] <= 1.0]
+    assert not bad, "\n".join(f"{n}: {a:.6g} vs reference {b:.6g} ({x:.2f} of allowed)"
+                              for n, a, b, x in bad)  # fmt: skip
+
+
+def test_mass_balance_check_is_recorded():
+    run = run_case(Case("constant", profile="constant", kwargs=(("duration_s", 0.05),)), None)
+    mb = run.meta["solver_stats"]["mass_imbalance"]
+    # whole-pump mass balance of the sampled flows and stored masses, relative to the
+    # displacement flow: the sampled outputs are consistent with the integrated states to
+    # 0.5 % (measured ~1e-4; issue 10 item 2 reported 0.47 L/min = 1.5 % on swash-10 before)
+    assert abs(mb) < 5e-3, mb

@@ -109,7 +109,7 @@ def _si(value: float | None, unit: str) -> float | None:
 def run(args: argparse.Namespace) -> int:
     """Execute ``pumpfdi simulate``."""
     from pumpfdi.params import load_file, load_pump, parse_assignment
-    from pumpfdi.prototype import SolverSettings, simulate
+    from pumpfdi.prototype import SolverSettings
 
     for path, what in ((args.out, "--out"), (args.plot, "--plot")):
         if path is None:
@@ -123,18 +123,15 @@ def run(args: argparse.Namespace) -> int:
     pump = load_file(pump_arg) if pump_arg.endswith(".toml") else load_pump(pump_arg)
     if args.overrides:
         pump = pump.with_overrides(dict(parse_assignment(text) for text in args.overrides))
-    records: list[dict[str, Any]] = []
-    faults: list[Any] = []
-    if args.faults:
-        from pumpfdi.faults.apply import apply_faults, fault_records, parse_fault_args
+    from pumpfdi.faults.apply import parse_fault_args
+    from pumpfdi.faults.simulate import simulate_faulted
 
-        faults = parse_fault_args(args.faults)
-        pump = apply_faults(pump, faults)
-        records = fault_records(faults)
-    result = simulate(
+    faults = parse_fault_args(args.faults) if args.faults else []
+    result = simulate_faulted(
         pump,
         args.profile,
-        args.load,
+        faults,
+        load=args.load,
         duration_s=args.duration_s,
         speed_rad_s=_si(args.speed_rpm, "rpm"),
         motor_torque_n_m=args.torque_nm,
@@ -149,14 +146,9 @@ def run(args: argparse.Namespace) -> int:
         seed=args.seed,
         sensors=args.sensors,
         solver=SolverSettings(rtol=args.rtol),
-        faults=records,
         progress=not args.quiet,
         antialias=args.antialias,
     )
-    if faults:
-        from pumpfdi.faults.apply import apply_sensor_faults
-
-        result = apply_sensor_faults(result, faults)
     if args.out is not None:
         result.save(args.out)
     if args.plot is not None:

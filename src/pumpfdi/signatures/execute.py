@@ -121,28 +121,26 @@ def simulate_case(design: dict[str, Any], case: dict[str, Any]) -> tuple[dict[st
     tuple of (dict, Run)
         Indicator name -> value (plus ``unavailable``), and the Run.
     """
-    from pumpfdi.faults import FaultInstance, apply_faults, apply_sensor_faults, fault_records
-    from pumpfdi.prototype import SolverSettings, simulate
+    from pumpfdi.faults import FaultInstance, simulate_faulted
+    from pumpfdi.prototype import SolverSettings
     from pumpfdi.signatures.indicators import indicators
     from pumpfdi.signatures.sweep import CONDITION_KEYS, scaled_profile
 
     pump, profile, specs = load_inputs(design)
     faults = [FaultInstance(specs[fid], float(sev)) for fid, sev in case["faults"]]
-    pset = apply_faults(pump, faults)
     cond = dict(case["condition"])
     prof = scaled_profile(profile, float(cond.pop("speed_scale", 1.0)))
     kwargs: dict[str, Any] = {str(CONDITION_KEYS[k]): float(v) for k, v in cond.items()}
-    run = simulate(
-        pset,
+    run = simulate_faulted(
+        pump,
         prof,
+        faults,
         sample_rate_hz=float(design["sample_rate_hz"]),
         seed=int(case["seed"]),
         sensors=str(design["sensors"]),
         solver=SolverSettings(rtol=float(design["rtol"])),
-        faults=fault_records(faults),
         **kwargs,
     )
-    run = apply_sensor_faults(run, faults)
     table = indicators(
         run,
         n_pistons=pump.geometry.n_pistons,
@@ -150,7 +148,7 @@ def simulate_case(design: dict[str, Any], case: dict[str, Any]) -> tuple[dict[st
     )
     row = {str(k): v for k, v in table.iloc[0].to_dict().items()}
     values = {k: v for k, v in row.items() if k not in ("segment", "t0_s", "t1_s")}
-    values["faulted_params_hash"] = pset.params_hash
+    values["faulted_params_hash"] = run.meta["faulted_params_hash"]
     return values, run
 
 

@@ -89,3 +89,13 @@ def test_parse_assignment_reads_toml_values() -> None:
     assert parse_assignment("fluid.name=MIL-PRF-5606") == ("fluid.name", "MIL-PRF-5606")
     with pytest.raises(ConfigError, match=r"expected dotted\.parameter\.path=VALUE"):
         parse_assignment("leakage.plate_film_m")
+
+
+def test_removed_land_angle_keys_say_why():
+    # issue 10 item 1: the land arcs follow from the plate geometry; an old key is refused
+    # with the reason, not silently ignored
+    import pumpfdi
+    from pumpfdi.errors import ConfigError
+
+    with pytest.raises(ConfigError, match="derived from the plate geometry"):
+        pumpfdi.load_pump("eha-mbd7").with_overrides({"leakage.chamber_land_angle_rad": 0.9})

@@ -9,12 +9,8 @@ import numpy as np
 import pytest
 
 import pumpfdi
-from pumpfdi.physics.fluid import (
-    dynamic_viscosity_pa_s,
-    fluid_properties,
-    liquid_bulk_modulus_pa,
-)
-from pumpfdi.physics.gaps import bridge_land_shape_factor, land_leakage_m3_s
+from pumpfdi.physics.fluid import fluid_properties, liquid_bulk_modulus_pa
+from pumpfdi.prototype.conductances import leakage_conductances
 from tests.prototype._common import FREV, RPM_FIG7, steady
 
 OMEGA = RPM_FIG7 * math.pi / 30.0
@@ -31,12 +27,13 @@ def test_mass_balance(fig7_run, pump):
     q_a, q_d = _mean(run, "q_a_m3_s"), _mean(run, "q_drain_m3_s")
     pa, pb = 153e5, 50e5
     # Independent estimates of what does not reach port A (physics kernels, not the model):
-    # A -> B across the two dead-zone bridges of the plate (003 sub-model 5) ...
+    # A -> B across the direct plate bridges (003 sub-model 5; revolution mean: with 7 ports a
+    # dead zone is almost never free of a port, so this is small; a sealed chamber's bridges
+    # to A and B exchange fluid with it, which shows up in its pre-compression) ...
     g = p16.geometry
     fl = fluid_properties(p16.fluid.name)
-    mu = float(dynamic_viscosity_pa_s(313.15, p16.fluid.name))
-    sf = 2.0 * float(bridge_land_shape_factor(p16.leakage.port_port_land_angle_rad, g.r2_m, g.r3_m))
-    q_ab = float(land_leakage_m3_s(pa - pb, 16e-6, mu, sf))
+    c = leakage_conductances(p16, 313.15)
+    q_ab = c.port_port_land_m3_s_pa * (pa - pb)
     # ... and the pre-compression of each chamber arriving at A with its largest volume
     # (V0 + 2 S a) filled at p_B: it takes back V_max (p_A - p_B) / K from port A (000 eq. 3).
     k = float(liquid_bulk_modulus_pa(0.5 * (pa + pb), 313.15, fl.bulk_modulus_ref_pa,

@@ -317,11 +317,10 @@ class Fluid(BaseModel):
 class Leakage(BaseModel):
     """Gaps: piston/bore annuli (per piston) and the barrel/plate film with its lands.
 
-    Land geometry (film height ``plate_film_m``, `003` sub-models 3 and 5): chamber -> case
-    through the inner (r1..r2) and outer (r3..r4) lands over ``chamber_land_angle_rad`` per
-    chamber; port -> case through the same lands over ``port_land_angle_rad`` per kidney slot;
-    port A -> port B circumferentially across each of the two dead-zone lands, of angular
-    length ``port_port_land_angle_rad``, between r2 and r3.
+    The valve-plate lands (film height ``plate_film_m``, `003` sub-models 3 and 5) follow from
+    the plate geometry of :class:`Geometry` (``pumpfdi.physics.plate``: slot regions, the
+    chamber ports' parts outside them and the bridges between them, each arc of the kidney
+    ring counted once; docs/prototype.md).
     """
 
     model_config = _CFG
@@ -342,15 +341,6 @@ class Leakage(BaseModel):
     )
     plate_film_m: Annotated[float, Interval(5e-7, 2e-4)] = _f(
         "Nominal barrel/plate film height (003 Fig. 6: 12 um new, 17 um worn). [m]"
-    )
-    chamber_land_angle_rad: Annotated[float, Interval(0.0, _TWO_PI, closed="right")] = _f(
-        "Angular extent of the face lands sealing one chamber. [rad]"
-    )
-    port_land_angle_rad: Annotated[float, Interval(0.0, _TWO_PI, closed="right")] = _f(
-        "Angular extent of the face lands bordering one kidney slot. [rad]"
-    )
-    port_port_land_angle_rad: Annotated[float, Interval(0.0, math.pi, closed="right")] = _f(
-        "Angular length of each dead-zone land between the slots (port -> port path). [rad]"
     )
 
 

@@ -47,6 +47,19 @@ RENAMED: Final[dict[str, str]] = {
 }
 
 
+#: Keys that no longer exist, with the reason (a file using one gets an error saying so).
+REMOVED: Final[dict[str, str]] = {
+    key: "removed: the valve-plate land leakage is derived from the plate geometry "
+    "(geometry.slot_*, groove_angle_rad, port_width_rad, r1..r4; docs/prototype.md), "
+    "delete this key"
+    for key in (
+        "leakage.chamber_land_angle_rad",
+        "leakage.port_land_angle_rad",
+        "leakage.port_port_land_angle_rad",
+    )
+}
+
+
 def split_edge(key: str) -> tuple[str, str | None]:
     """SI key and edge unit of a file key (``None`` when the key is already SI).
 
@@ -104,6 +117,9 @@ def _convert(value: Any, unit: str, source: str, path: str) -> Any:
 def renamed_error(source: str, group: str, key: str) -> ConfigError | None:
     """The error for a renamed key (written in SI or edge form), or ``None``."""
     si_key, unit = split_edge(key)
+    gone = REMOVED.get(f"{group}.{si_key}")
+    if gone is not None:
+        return ConfigError(f"{where(source, f'{group}.{key}')}: {gone}")
     new = RENAMED.get(f"{group}.{si_key}")
     if new is None:
         return None

@@ -19,11 +19,13 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+from numba import njit
 
 from pumpfdi.params import ParameterSet
 from pumpfdi.physics.fluid import density_kg_m3, walther_kinematic_viscosity_m2_s
 from pumpfdi.physics.gaps import piston_eccentricity_ratio
 from pumpfdi.physics.orifices import kidney_slot_area_m2
+from pumpfdi.physics.plate import NODE_A, NODE_B, max_bridges, plate_land_layout
 from pumpfdi.prototype import _laws as lw
 from pumpfdi.prototype import layout as L
 from pumpfdi.prototype.model import ModelOptions, build_arrays
@@ -39,11 +41,15 @@ class LeakageConductances:
         Eccentric annular gap of each piston, chamber -> case (``003`` eq. 3, first row,
         pressure term). [m3/(s Pa)]
     chamber_land_m3_s_pa : tuple of float
-        Barrel/plate land of each chamber's port, chamber -> case. [m3/(s Pa)]
+        Radial valve-plate land of each chamber's port, chamber -> case, over the part of the
+        port outside the slots (``physics.plate``): at ``theta_rad``, or the revolution mean.
+        [m3/(s Pa)]
     port_case_land_m3_s_pa : float
-        Plate land of one power port (A or B), port -> case. [m3/(s Pa)]
+        Radial land of port A's slot region, A -> case (at ``theta_rad`` or the revolution
+        mean; ``port_b_case_land_m3_s_pa`` for B). [m3/(s Pa)]
     port_port_land_m3_s_pa : float
-        Plate lands between the two ports, A <-> B (both dead-zone bridges). [m3/(s Pa)]
+        Direct A <-> B bridges (a dead zone with no barrel port in it), circumferential;
+        at ``theta_rad`` or the revolution mean. [m3/(s Pa)]
     port_a_fraction : tuple of float
         Fraction of a revolution during which each chamber is open to port A (its kidney-slot
         area is positive). [-]
@@ -53,6 +59,13 @@ class LeakageConductances:
         Dynamic viscosity at the temperature (atmospheric pressure). [Pa s]
     film_m : float
         Barrel/plate film height at zero lift, as regularised in the model. [m]
+    port_b_case_land_m3_s_pa : float
+        Radial land of port B's slot region, B -> case. [m3/(s Pa)]
+    chamber_port_bridge_m3_s_pa : tuple of tuple of float
+        Per chamber: ``(to A, to B)`` circumferential bridge conductance of its port in a dead
+        zone (at ``theta_rad`` or the revolution mean). [m3/(s Pa)]
+    theta_rad : float or None
+        Shaft angle of the values, ``None`` for revolution means. [rad]
     """
 
     piston_gap_m3_s_pa: tuple[float, ...]
@@ -63,6 +76,9 @@ class LeakageConductances:
     port_b_fraction: tuple[float, ...]
     viscosity_pa_s: float
     film_m: float
+    port_b_case_land_m3_s_pa: float = 0.0
+    chamber_port_bridge_m3_s_pa: tuple[tuple[float, float], ...] = ()
+    theta_rad: float | None = None
 
     def port_drain_m3_s_pa(self, port: str) -> float:
         """Revolution-mean conductance from one power port to the case. [m3/(s Pa)]
@@ -83,8 +99,9 @@ class LeakageConductances:
         if port not in ("a", "b"):
             raise ValueError(f"port must be 'a' or 'b', got {port!r}")
         frac = self.port_a_fraction if port == "a" else self.port_b_fraction
+        own = self.port_case_land_m3_s_pa if port == "a" else self.port_b_case_land_m3_s_pa
         per = np.add(self.piston_gap_m3_s_pa, self.chamber_land_m3_s_pa)
-        return float(self.port_case_land_m3_s_pa + np.dot(frac, per))
+        return float(own + np.dot(frac, per))
 
 
 def leakage_conductances(
@@ -92,6 +109,7 @@ def leakage_conductances(
     temp_k: float,
     speed_rad_s: float = 0.0,
     *,
+    theta_rad: float | None = None,
     options: ModelOptions | None = None,
     angle_points: int = 3600,
 ) -> LeakageConductances:
@@ -105,10 +123,12 @@ def leakage_conductances(
         Fluid temperature. [K]
     speed_rad_s : float
         Shaft speed, which sets the pistons' eccentricity (``physics.gaps``). [rad/s]
+    theta_rad : float or None
+        Shaft angle of the valve-plate land values; ``None`` gives their revolution means. [rad]
     options : ModelOptions or None
         Modelling choices of the prototype (defaults when ``None``).
     angle_points : int
-        Shaft-angle samples per revolution for the port-connection fractions. [-]
+        Shaft-angle samples per revolution for the fractions and means. [-]
 
     Returns
     -------
@@ -121,9 +141,11 @@ def leakage_conductances(
 
     .. math:: G_{gap} = \\frac{\\pi r h_0^3}{6 \\eta L} \\left(1 + 1.5 \\varepsilon^2\\right)
 
-    lands: ``G = S h^3 / (12 eta)`` with the shape factor ``S`` of the land geometry
-    (``physics.gaps``), film ``h`` and the viscosity ``eta`` from the Walther law and the
-    density at atmospheric pressure (``physics.fluid``), exactly as the right-hand side does.
+    valve-plate lands (``physics.plate``, the arcs of the kidney ring at the shaft angle):
+    radial ``G = K_r phi h^3 / (12 eta)`` over an arc ``phi``, circumferential
+    ``G = ln(R3/R2) h^3 / (12 eta (dphi + delta))`` across a bridge ``dphi``; film ``h`` and the
+    viscosity ``eta`` from the Walther law and the density at atmospheric pressure
+    (``physics.fluid``), exactly as the right-hand side does.
 
     Examples
     --------
@@ -166,13 +188,44 @@ def leakage_conductances(
                 prm[L.GROOVE_AREA],
             )  # fmt: skip
             out.append(float(np.mean(np.asarray(area) > 0.0)))
+    angles = th if theta_rad is None else np.array([float(theta_rad)])
+    g_rad = prm[L.SF_RAD] * land
+    g_c = prm[L.SF_BR] * land
+    ch_land = np.zeros(n)
+    bridge = np.zeros((n, 2))
+    ga = gb = gab = 0.0
+    arc = np.empty(n)
+    bl = np.empty(max_bridges(n), dtype=np.int64)
+    br = np.empty(max_bridges(n), dtype=np.int64)
+    bw = np.empty(max_bridges(n))
+    args = (prm[L.SA0], prm[L.SA1], prm[L.SB0], prm[L.SB1], prm[L.GROOVE_ANG], prm[L.PORT_W])
+    for t in angles:
+        arc_a, arc_b, m = _layout(float(t), n, *args, arc, bl, br, bw)
+        ch_land += g_rad * arc
+        ga += g_rad * arc_a
+        gb += g_rad * arc_b
+        for j in range(m):
+            g = g_c / (bw[j] + prm[L.BR_MIN])
+            left, right = int(bl[j]), int(br[j])
+            if {left, right} == {NODE_A, NODE_B}:
+                gab += g
+            for a_node, b_node in ((left, right), (right, left)):
+                if a_node >= 0 and b_node in (NODE_A, NODE_B):
+                    bridge[a_node, 0 if b_node == NODE_A else 1] += g
+    k = float(angles.size)
     return LeakageConductances(
         piston_gap_m3_s_pa=tuple(float(g) for g in gaps),
-        chamber_land_m3_s_pa=tuple(float(prm[L.SF_CH] * land) for _ in range(n)),
-        port_case_land_m3_s_pa=float(prm[L.SF_PC] * land),
-        port_port_land_m3_s_pa=float(prm[L.SF_PP] * land),
+        chamber_land_m3_s_pa=tuple(float(x / k) for x in ch_land),
+        port_case_land_m3_s_pa=ga / k,
+        port_port_land_m3_s_pa=gab / k,
         port_a_fraction=tuple(frac_a),
         port_b_fraction=tuple(frac_b),
         viscosity_pa_s=mu,
         film_m=float(h),
+        port_b_case_land_m3_s_pa=gb / k,
+        chamber_port_bridge_m3_s_pa=tuple((float(a / k), float(b / k)) for a, b in bridge),
+        theta_rad=None if theta_rad is None else float(theta_rad),
     )
+
+
+_layout = njit(cache=True)(plate_land_layout)

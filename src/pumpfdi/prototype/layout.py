@@ -93,9 +93,9 @@ PARAM_NAMES: Final[tuple[str, ...]] = (
     "hydrostatic_coeff_a_m2",
     "hydrostatic_coeff_b_m2",
     "kidney_angle_rad",
-    "chamber_land_shape_factor",
-    "port_case_land_shape_factor",
-    "port_port_land_shape_factor",
+    "radial_land_shape_factor_1_rad",
+    "bridge_land_shape_factor_rad",
+    "bridge_min_angle_rad",
     "film_reference_m",
     "film_min_m",
     "contact_stiffness_n_per_m",
@@ -201,9 +201,9 @@ KHS_A: Final = _IDX["hydrostatic_coeff_a_m2"]
 KHS_B: Final = _IDX["hydrostatic_coeff_b_m2"]
 A_HOLE: Final = _IDX["hole_area_m2"]
 KIDNEY_ANG: Final = _IDX["kidney_angle_rad"]
-SF_CH: Final = _IDX["chamber_land_shape_factor"]
-SF_PC: Final = _IDX["port_case_land_shape_factor"]
-SF_PP: Final = _IDX["port_port_land_shape_factor"]
+SF_RAD: Final = _IDX["radial_land_shape_factor_1_rad"]
+SF_BR: Final = _IDX["bridge_land_shape_factor_rad"]
+BR_MIN: Final = _IDX["bridge_min_angle_rad"]
 H_REF: Final = _IDX["film_reference_m"]
 H_MIN: Final = _IDX["film_min_m"]
 K_CONTACT: Final = _IDX["contact_stiffness_n_per_m"]

@@ -173,15 +173,12 @@ def build_arrays(
         "hydrostatic_coeff_a_m2": _hydrostatic_coeff(g, 1),
         "hydrostatic_coeff_b_m2": _hydrostatic_coeff(g, 2),
         "kidney_angle_rad": g.slot_a_angle_rad,
-        "chamber_land_shape_factor": float(
-            kidney_land_shape_factor(lk.chamber_land_angle_rad, r1, r2, r3, r4)
-        ),
-        "port_case_land_shape_factor": float(
-            kidney_land_shape_factor(lk.port_land_angle_rad, r1, r2, r3, r4)
-        ),
-        # two dead-zone bridges in parallel between the slots
-        "port_port_land_shape_factor": 2.0
-        * float(bridge_land_shape_factor(lk.port_port_land_angle_rad, r2, r3)),
+        # valve-plate lands from the plate geometry (physics.plate): radial inner + outer land
+        # per radian of the kidney ring, circumferential bridge factor ln(R3/R2) per radian of
+        # bridge length, and the shortest bridge (film height over the mean kidney radius)
+        "radial_land_shape_factor_1_rad": float(kidney_land_shape_factor(1.0, r1, r2, r3, r4)),
+        "bridge_land_shape_factor_rad": float(bridge_land_shape_factor(1.0, r2, r3)),
+        "bridge_min_angle_rad": lk.plate_film_m / (0.5 * (r2 + r3)),
         "film_reference_m": lk.plate_film_m,
         "film_min_m": bar.contact_height_m,
         "contact_stiffness_n_per_m": bar.contact_stiffness_n_per_m,
@@ -295,8 +292,9 @@ def slot_kinks_rad(pump: ParameterSet) -> np.ndarray:
     For each piston ``i`` (port centre at ``theta + 2 pi i / n``) and each slot ``[s, e]`` with
     port width ``w`` and groove ``g``: the port's leading edge at ``s - g`` and ``s``, its
     trailing edge at ``s`` (fully open), the leading edge at ``e`` and the trailing edge at
-    ``e`` (closed) (``pumpfdi.physics.orifices.kidney_slot_area_m2``). The integrator ends its
-    steps on them.
+    ``e`` (closed) (``pumpfdi.physics.orifices.kidney_slot_area_m2``), and the trailing edge at
+    ``s - g`` (the port leaves the dead zone: a kink of the land layout,
+    ``pumpfdi.physics.plate``). The integrator ends its steps on them.
 
     Parameters
     ----------
@@ -312,7 +310,10 @@ def slot_kinks_rad(pump: ParameterSet) -> np.ndarray:
     w = g.port_width_rad
     out = []
     for s, e in ((g.slot_a_start_rad, g.slot_a_end_rad), (g.slot_b_start_rad, g.slot_b_end_rad)):
-        phis = [s - g.groove_angle_rad - w / 2, s - w / 2, s + w / 2, e - w / 2, e + w / 2]
+        # the groove start (s - g) is also the end of a dead zone: a port's trailing edge
+        # crossing it changes the valve-plate land layout (physics.plate)
+        sg = s - g.groove_angle_rad
+        phis = [sg - w / 2, sg + w / 2, s - w / 2, s + w / 2, e - w / 2, e + w / 2]
         for i in range(g.n_pistons):
             out += [(p - 2 * math.pi * i / g.n_pistons) % (2 * math.pi) for p in phis]
     return np.unique(np.round(np.asarray(out), 12))

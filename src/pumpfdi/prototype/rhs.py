@@ -65,10 +65,10 @@ from pumpfdi.physics.gaps import (
     annular_gap_friction_force_n,
     annular_gap_leakage_m3_s,
     barrel_viscous_moment_n_m,
-    land_leakage_m3_s,
     piston_eccentricity_ratio,
 )
 from pumpfdi.physics.orifices import kidney_slot_area_m2
+from pumpfdi.physics.plate import NODE_A, NODE_B, plate_land_layout
 from pumpfdi.prototype import _cache
 from pumpfdi.prototype import _laws as lw
 from pumpfdi.prototype import layout as L
@@ -146,6 +146,133 @@ def _flow(
         if col >= 0:
             jac[d, col] += dqc
     return q
+
+
+@njit(cache=True, inline="always")
+def _dep(jac: np.ndarray, u: int, d: int, col: int, dq: float, ru: float, rd: float) -> None:
+    """Add one more dependency ``dq = d q / d y[col]`` of a flow booked by :func:`_flow`
+    from node ``u`` to node ``d`` (same mean-density booking)."""
+    f = 0.5 * (ru + rd) * dq
+    if u >= 0:
+        jac[u, col] -= f
+    if d >= 0:
+        jac[d, col] += f
+
+
+@njit(cache=True)
+def _plate_lands(
+    th: float,
+    y: np.ndarray,
+    prm: np.ndarray,
+    n: int,
+    pa: float,
+    pb: float,
+    pc: float,
+    na: int,
+    nb: int,
+    i_pc: int,
+    i_xb: int,
+    land: float,
+    h: float,
+    dh: float,
+    rr: np.ndarray,
+    r_a: float,
+    r_b: float,
+    r_c: float,
+    dy: np.ndarray,
+    jac: np.ndarray,
+    wj: bool,
+) -> tuple[float, float, float]:
+    """Book the valve-plate land flows (``physics.plate.plate_land_layout``): radial leakage of
+    every region of the kidney ring to the case over its arc, circumferential flow across
+    every bridge. ``land = h^3 / (12 mu)``. Returns the changes of the port-A outflow, the
+    port-B inflow and the case inflow (booked flows). [m3/s]"""
+    nb_max = n + 2
+    arc = np.empty(n)
+    bl = np.empty(nb_max, dtype=np.int64)
+    br = np.empty(nb_max, dtype=np.int64)
+    bw = np.empty(nb_max)
+    args = (prm[L.SA0], prm[L.SA1], prm[L.SB0], prm[L.SB1], prm[L.GROOVE_ANG], prm[L.PORT_W])
+    arc_a, arc_b, m = plate_land_layout(th, n, *args, arc, bl, br, bw)
+    d = 1e-7  # rad: the layout is piecewise linear in the angle (kinks are step ends)
+    if wj:
+        arc_p = np.empty(n)
+        arc_m = np.empty(n)
+        blp = np.empty(nb_max, dtype=np.int64)
+        brp = np.empty(nb_max, dtype=np.int64)
+        bwp = np.empty(nb_max)
+        bwm = np.empty(nb_max)
+        ap_, bp_, mp = plate_land_layout(th + d, n, *args, arc_p, blp, brp, bwp)
+        am_, bm_, mm = plate_land_layout(th - d, n, *args, arc_m, blp, brp, bwm)
+        same = mp == m and mm == m
+    else:
+        arc_p = arc
+        arc_m = arc
+        ap_ = bp_ = am_ = bm_ = 0.0
+        bwp = bw
+        bwm = bw
+        same = False
+    g_rad = prm[L.SF_RAD] * land  # radial conductance per radian of arc
+    dgh = 3.0 * g_rad / h * dh  # its derivative w.r.t. the barrel lift
+    q_a = 0.0
+    q_b = 0.0
+    q_l = 0.0
+    for k in range(n):
+        r = L.P0 + k
+        dp = y[r] - pc
+        q = g_rad * arc[k] * dp
+        qb = _flow(dy, jac, wj, r, i_pc, q, g_rad * arc[k], i_xb, dgh * arc[k] * dp, rr[k], r_c)
+        if wj:
+            _dep(jac, r, i_pc, L.TH, g_rad * (arc_p[k] - arc_m[k]) / (2 * d) * dp, rr[k], r_c)
+        q_l += qb
+    for side in range(2):
+        if side == 0:
+            node, p, arc_s, rs, dads = na, pa, arc_a, r_a, (ap_ - am_) / (2 * d)
+        else:
+            node, p, arc_s, rs, dads = nb, pb, arc_b, r_b, (bp_ - bm_) / (2 * d)
+        dp = p - pc
+        q = g_rad * arc_s * dp
+        qb = _flow(dy, jac, wj, node, i_pc, q, g_rad * arc_s, i_xb, dgh * arc_s * dp, rs, r_c)
+        if wj:
+            _dep(jac, node, i_pc, L.TH, g_rad * dads * dp, rs, r_c)
+        q_l += qb
+        if side == 0:
+            q_a -= qb
+        else:
+            q_b += qb
+    g_c = prm[L.SF_BR] * land
+    dmin = prm[L.BR_MIN]
+    for j in range(m):
+        left = bl[j]
+        right = br[j]
+        if left == NODE_A:
+            ul, pl, rl = na, pa, r_a
+        elif left == NODE_B:
+            ul, pl, rl = nb, pb, r_b
+        else:
+            ul, pl, rl = L.P0 + left, y[L.P0 + left], rr[left]
+        if right == NODE_A:
+            ur, pr, rrt = na, pa, r_a
+        elif right == NODE_B:
+            ur, pr, rrt = nb, pb, r_b
+        else:
+            ur, pr, rrt = L.P0 + right, y[L.P0 + right], rr[right]
+        inv = 1.0 / (bw[j] + dmin)
+        g = g_c * inv
+        dp = pl - pr
+        qb = _flow(dy, jac, wj, ul, ur, g * dp, g, i_xb, 3.0 * g * dp / h * dh, rl, rrt)
+        if wj and same:
+            dlen = (bwp[j] - bwm[j]) / (2 * d)
+            _dep(jac, ul, ur, L.TH, -g * inv * dlen * dp, rl, rrt)
+        if left == NODE_A:
+            q_a -= qb
+        elif right == NODE_A:
+            q_a += qb
+        if left == NODE_B:
+            q_b += qb
+        elif right == NODE_B:
+            q_b -= qb
+    return q_a, q_b, q_l
 
 
 @njit(cache=True)
@@ -244,20 +371,19 @@ def evaluate(
     step = TWO_PI / n
     need_tq = drive == L.DRIVE_TORQUE or out.size >= L.N_OUT
     f_ref = prm[L.M_PISTON] * prm[L.PITCH_R] * prm[L.ECC_WREF] ** 2
+    rr = np.empty(n)  # chamber density ratios
     for i in range(n):
         r = L.P0 + i
         p = y[r]
         phi = th + step * i
         s = math.sin(phi)
-        c = math.cos(phi)
-        vol = prm[L.V_DEAD] + ap * a * (1.0 + c)
-        vrate = -ap * a * om * s
         # kidney slots (physics kernel; angle derivative by central difference)
         aa, daa = _slot(phi, prm[L.SA0], prm[L.SA1], prm, wj)
         ab, dab = _slot(phi, prm[L.SB0], prm[L.SB1], prm, wj)
         qa_i, ga, qaa = lw.orifice(aa, p - pa, rho, cdslot, dpl)
         qb_i, gb, qbb = lw.orifice(ab, p - pb, rho, cdslot, dpl)
         ri = _rho_ratio(p, k0t, prm)
+        rr[i] = ri
         q_a += _flow(dy, jac, wj, r, na, qa_i, ga, L.TH, qaa * daa, ri, r_a)
         q_b -= _flow(dy, jac, wj, r, nb, qb_i, gb, L.TH, qbb * dab, ri, r_b)
         # annular piston gap (003 eq. 3): Poiseuille with eccentricity + Couette drag
@@ -269,21 +395,48 @@ def evaluate(
         g_gap = math.pi * rp * h0**3 / (6.0 * mu * lgap) * (1.0 + 1.5 * e * e)
         q_gap = annular_gap_leakage_m3_s(p - pc, -v_in, rp, h0, e, lgap, mu)
         q_gap = _flow(dy, jac, wj, r, i_pc, q_gap, g_gap, -1, 0.0, ri, r_c)
-        # barrel/plate lands of this chamber's port (sub-model 3)
-        g_land = prm[L.SF_CH] * land
-        q_land = land_leakage_m3_s(p - pc, h, mu, prm[L.SF_CH])
-        q_land = _flow(dy, jac, wj, r, i_pc, q_land, g_land, i_xb, 3.0 * q_land / h * dh, ri, r_c)
-        q_leak += q_gap + q_land
+        q_leak += q_gap
+
+    # ---------------------------------------------------------------- valve-plate lands
+    # (sub-models 3 and 5): the kidney ring partitioned into slot regions, the chamber ports'
+    # parts outside the slots and the bridges between them (physics.plate, every arc once)
+    dqa, dqb, dql = _plate_lands(th, y, prm, n, pa, pb, pc, na, nb, i_pc, i_xb, land, h, dh,
+                                 rr, r_a, r_b, r_c, dy, jac, wj)  # fmt: skip
+    q_a += dqa
+    q_b += dqb
+    q_leak += dql
+
+    for i in range(n):
+        r = L.P0 + i
+        p = y[r]
+        ri = rr[i]
+        phi = th + step * i
+        s = math.sin(phi)
+        c = math.cos(phi)
+        vol = prm[L.V_DEAD] + ap * a * (1.0 + c)
+        vrate = -ap * a * om * s
+        h0 = clr[i]
+        e = piston_eccentricity_ratio(
+            om, prm[L.M_PISTON], prm[L.PITCH_R], ecc[i], prm[L.ECC_MAX], f_ref
+        )
+        v_in = a * om * s
         # volume change and capacitance
         beta = _beta(p, k0t, prm)
         cap = vol / beta
-        dy[r] = (dy[r] / ri - vrate) / cap
+        net = dy[r]
+        dy[r] = (net / ri - vrate) / cap
         if wj:
-            jac[r, L.TH] += ap * a * om * c  # -d(vrate)/d theta
-            if drive == L.DRIVE_TORQUE:
-                jac[r, L.OM] += ap * a * s + math.pi * rp * h0 * a * s
+            # exact row: d/dy of (N / r(p) - dV/dt) / (V / beta(p)), N = net booked inflow
+            dpb = _dp(p)
+            dbeta = (_beta(p + dpb, k0t, prm) - _beta(p - dpb, k0t, prm)) / (2.0 * dpb)
+            kl = tangent_bulk_modulus_pa(p, k0t, prm[L.BETA_PC])
             for k in range(jac.shape[1]):
-                jac[r, k] /= cap
+                jac[r, k] /= ri * cap
+            jac[r, r] += -net / (ri * kl * cap) + dy[r] * dbeta / beta  # d(1/r)/dp, d(beta)/dp
+            jac[r, L.TH] += ap * a * om * c / cap  # -d(dV/dt)/d theta
+            jac[r, L.TH] += dy[r] * ap * a * s / vol  # -dy * (dV/d theta) / V
+            if drive == L.DRIVE_TORQUE:
+                jac[r, L.OM] += (ap * a * s + math.pi * rp * h0 * a * s) / cap
         # forces and torque (the torque only when it matters: torque drive or an output
         # sample; in speed drive it does not feed back into the states)
         dpc = p - pc
@@ -308,19 +461,6 @@ def evaluate(
         if wj:
             jac[i_vb, r] -= (ap - prm[L.A_HOLE]) / prm[L.M_BARREL]
             jac[i_vb, i_pc] += (ap - prm[L.A_HOLE]) / prm[L.M_BARREL]
-
-    # ---------------------------------------------------------------- ports lands (sub-model 5)
-    g_pc = prm[L.SF_PC] * land
-    q_ac = land_leakage_m3_s(pa - pc, h, mu, prm[L.SF_PC])
-    q_bc = land_leakage_m3_s(pb - pc, h, mu, prm[L.SF_PC])
-    q_ac = _flow(dy, jac, wj, na, i_pc, q_ac, g_pc, i_xb, 3.0 * q_ac / h * dh, r_a, r_c)
-    q_bc = _flow(dy, jac, wj, nb, i_pc, q_bc, g_pc, i_xb, 3.0 * q_bc / h * dh, r_b, r_c)
-    g_pp = prm[L.SF_PP] * land
-    q_ab = land_leakage_m3_s(pa - pb, h, mu, prm[L.SF_PP])
-    q_ab = _flow(dy, jac, wj, na, nb, q_ab, g_pp, i_xb, 3.0 * q_ab / h * dh, r_a, r_b)
-    q_a -= q_ac + q_ab
-    q_b += q_bc - q_ab
-    q_leak += q_ac + q_bc
 
     # ---------------------------------------------------------------- charge circuit
     q_ca = prm[L.G_CA] * (pc - pacc)
@@ -396,26 +536,51 @@ def evaluate(
         bb = _beta(pb, k0t, prm)
         cap_a = vol_a * (1.0 / ba + 1.0 / prm[L.BETA_WALL])
         cap_b = vol_b * (1.0 / bb + 1.0 / prm[L.BETA_WALL])
-        dy[i_pa] = (dy[i_pa] / r_a + act_a) / cap_a
-        dy[i_pb] = (dy[i_pb] / r_b + act_b) / cap_b
+        net_a = dy[i_pa]
+        net_b = dy[i_pb]
+        dy[i_pa] = (net_a / r_a + act_a) / cap_a
+        dy[i_pb] = (net_b / r_b + act_b) / cap_b
         if wj:
-            jac[i_pa, :] /= cap_a
-            jac[i_pb, :] /= cap_b
+            for node, net, rn, pn, cn, vn, bn in (
+                (i_pa, net_a, r_a, pa, cap_a, vol_a, ba),
+                (i_pb, net_b, r_b, pb, cap_b, vol_b, bb),
+            ):
+                jac[node, :] /= rn * cn
+                if load == L.LOAD_ACTUATOR:  # the rod velocity term is not a booked flow
+                    jac[node, i_vr] *= rn
+                dpn = _dp(pn)
+                dbn = (_beta(pn + dpn, k0t, prm) - _beta(pn - dpn, k0t, prm)) / (2.0 * dpn)
+                kl = tangent_bulk_modulus_pa(pn, k0t, prm[L.BETA_PC])
+                dcap = -vn * dbn / (bn * bn)
+                jac[node, node] += -net / (rn * kl * cn) - dy[node] * dcap / cn
             if load == L.LOAD_ACTUATOR:  # line volumes change with the rod position
                 jac[i_pa, i_xr] -= dy[i_pa] * prm[L.ACT_AA] / vol_a
                 jac[i_pb, i_xr] += dy[i_pb] * prm[L.ACT_AB] / vol_b
     bc = _beta(pc, k0t, prm)
     cap_c = prm[L.V_CASE] / bc
     # accumulator: polytropic gas volume, empty below the precharge (smooth)
-    p0 = prm[L.ACC_P0]
-    cap_acc = prm[L.ACC_VP] / _beta(pacc, k0t, prm) + accumulator_capacitance_m3_pa(
-        pacc, p0, prm[L.ACC_VG], prm[L.ACC_N], 0.02 * p0
-    )
-    dy[i_pc] = dy[i_pc] / r_c / cap_c
-    dy[i_acc] = 0.0 if ports else dy[i_acc] / r_acc / cap_acc
+    cap_acc = _cap_acc(pacc, k0t, prm)
+    net_c = dy[i_pc]
+    net_acc = dy[i_acc]
+    dy[i_pc] = net_c / r_c / cap_c
+    dy[i_acc] = 0.0 if ports else net_acc / r_acc / cap_acc
     if wj:
-        jac[i_pc, :] /= cap_c
-        jac[i_acc, :] /= cap_acc
+        jac[i_pc, :] /= r_c * cap_c
+        dpn = _dp(pc)
+        dbn = (_beta(pc + dpn, k0t, prm) - _beta(pc - dpn, k0t, prm)) / (2.0 * dpn)
+        kl = tangent_bulk_modulus_pa(pc, k0t, prm[L.BETA_PC])
+        jac[i_pc, i_pc] += -net_c / (r_c * kl * cap_c) + dy[i_pc] * dbn / bc
+        if ports:
+            jac[i_acc, :] = 0.0
+        else:
+            jac[i_acc, :] /= r_acc * cap_acc
+            dpn = _dp(pacc)
+            cp = _cap_acc(pacc + dpn, k0t, prm)
+            cm = _cap_acc(pacc - dpn, k0t, prm)
+            kl = tangent_bulk_modulus_pa(pacc, k0t, prm[L.BETA_PC])
+            jac[i_acc, i_acc] += -net_acc / (r_acc * kl * cap_acc) - dy[i_acc] * (cp - cm) / (
+                2.0 * dpn * cap_acc
+            )
 
     # ---------------------------------------------------------------- barrel axial dynamics
     r1 = prm[L.R1]
@@ -605,6 +770,23 @@ def _rho_ratio(p: float, k0t: float, prm: np.ndarray) -> float:
     ``physics.fluid.liquid_density_ratio``; ``k0t`` from ``bulk_modulus_at_temperature_pa``. [-]"""
     r: float = liquid_density_ratio(p, prm[L.P_ATM], k0t, prm[L.BETA_PC])
     return r
+
+
+@njit(cache=True, inline="always")
+def _dp(p: float) -> float:
+    """Pressure step of the central differences of the capacitance laws. [Pa]"""
+    return 1e-5 * max(abs(p), 1e5)
+
+
+@njit(cache=True, inline="always")
+def _cap_acc(p: float, k0t: float, prm: np.ndarray) -> float:
+    """Capacitance of the accumulator node: port fluid volume + polytropic gas volume, empty
+    below the precharge (smooth; ``physics.components.accumulator_capacitance_m3_pa``). [m3/Pa]"""
+    p0 = prm[L.ACC_P0]
+    c: float = prm[L.ACC_VP] / _beta(p, k0t, prm) + accumulator_capacitance_m3_pa(
+        p, p0, prm[L.ACC_VG], prm[L.ACC_N], 0.02 * p0
+    )
+    return c
 
 
 @njit(cache=True, inline="always")

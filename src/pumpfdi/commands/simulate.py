@@ -106,6 +106,42 @@ def _si(value: float | None, unit: str) -> float | None:
     return None if value is None else float(to_si(value, unit))
 
 
+#: option -> (its attribute, SI quantity of the profile schema, edge unit)
+_OPTIONS = {
+    "--speed-rpm": ("speed_rpm", "speed_rad_s", "rpm"),
+    "--torque-nm": ("torque_nm", "torque_n_m", None),
+    "--p-a-bar": ("p_a_bar", "p_a_pa", "bar"),
+    "--p-b-bar": ("p_b_bar", "p_b_pa", "bar"),
+    "--temp-c": ("temp_c", "temp_k", "degC"),
+    "--orifice-mm2": ("orifice_mm2", "orifice_area_m2", "mm2"),
+    "--charge-bar": ("charge_bar", "charge_pa", "bar"),
+    "--force-n": ("force_n", "load_force_n", None),
+}
+
+
+def _check_options(args: argparse.Namespace) -> None:
+    """Operating-point options get the checks a profile file gets (the same limits table),
+    reported with the option's name and unit."""
+    from pumpfdi.prototype.profiles import LIMITS
+    from pumpfdi.units import from_si
+
+    for option, (attr, name, unit) in _OPTIONS.items():
+        value = getattr(args, attr)
+        if value is None:
+            continue
+        si = float(to_si(value, unit)) if unit else float(value)
+        lo, hi = LIMITS[name]
+        if not lo <= si <= hi:
+            lo_e = float(from_si(lo, unit)) if unit else lo
+            hi_e = float(from_si(hi, unit)) if unit else hi
+            raise ConfigError(
+                f"{option} {value:g}: outside [{lo_e:.6g}, {hi_e:.6g}]{' ' + unit if unit else ''}"
+                f" (the limits of a profile file)"
+            )
+    if not 1e-12 <= args.rtol <= 1e-2:
+        raise ConfigError(f"--rtol {args.rtol:g}: outside [1e-12, 0.01]")
+
+
 def run(args: argparse.Namespace) -> int:
     """Execute ``pumpfdi simulate``."""
     from pumpfdi.params import load_file, load_pump, parse_assignment
@@ -126,6 +162,7 @@ def run(args: argparse.Namespace) -> int:
     from pumpfdi.faults.apply import parse_fault_args
     from pumpfdi.faults.simulate import simulate_faulted
 
+    _check_options(args)
     faults = parse_fault_args(args.faults) if args.faults else []
     result = simulate_faulted(
         pump,

@@ -10,11 +10,17 @@ test profiles :mod:`.profiles`, :func:`simulate` -> Run (sensor models from
 
 from __future__ import annotations
 
-from pumpfdi.analysis.sensors import SensorSpec
-from pumpfdi.prototype.conductances import LeakageConductances, leakage_conductances
-from pumpfdi.prototype.model import ActuatorSpec, ModelOptions
-from pumpfdi.prototype.profiles import Profile, builtin_profiles, load_profile
-from pumpfdi.prototype.simulate import SolverSettings, simulate
+from pumpfdi.prototype import _cache
+
+# numba's cache of every compiled function of the package is keyed on all the sources it is
+# built from (physics kernels included): installed before any of them is defined
+_cache.install()
+
+from pumpfdi.analysis.sensors import SensorSpec  # noqa: E402
+from pumpfdi.prototype.conductances import LeakageConductances, leakage_conductances  # noqa: E402
+from pumpfdi.prototype.model import ActuatorSpec, ModelOptions  # noqa: E402
+from pumpfdi.prototype.profiles import Profile, builtin_profiles, load_profile  # noqa: E402
+from pumpfdi.prototype.simulate import SolverSettings, simulate  # noqa: E402
 
 __all__ = [
     "ActuatorSpec",

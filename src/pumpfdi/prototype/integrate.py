@@ -280,12 +280,18 @@ def integrate(
     gamma: float,
     stats: np.ndarray,
     hs_tab: np.ndarray,
+    limits: np.ndarray,
 ) -> float:
     """Advance ``y`` (in place) from ``t0`` to ``t1``; fill samples at ``ts`` in (t0, t1].
 
     ``ts``: sample times (strictly inside ``(t0, t1]``, increasing); ``ys``/``outs``: their
-    states and algebraic outputs. ``stats`` accumulates ``[steps, rejected, rhs calls, status]``;
-    status 0 = ok, 1 = step size underflow, 2 = non-finite state, 3 = singular matrix.
+    states and algebraic outputs. ``stats`` (length 9) accumulates ``[steps, rejected, rhs
+    calls, status, state index, state value, last step size, error-limiting state, time]``;
+    status 0 =
+    ok, 1 = step size underflow, 2 = non-finite state, 3 = singular matrix, 4 = step cap
+    reached, 5 = a state left the physical envelope (index and value in ``stats[4:6]``).
+    ``limits``: ``[max steps (accepted + rejected), max |shaft speed|, max |pressure|]``
+    (issue 14: a runaway stops with a reason instead of integrating for minutes).
     Returns the step size to continue with. [s]
     """
     ns = y.size
@@ -365,6 +371,10 @@ def integrate(
             if hh < 1e-14 and not last:
                 stats[3] = 1
                 return hh
+            if stats[0] + stats[1] >= limits[0]:
+                stats[3] = 4
+                stats[6] = hh
+                return hh
             for i in range(ns):
                 for j in range(ns):
                     w[i, j] = -jac[i, j]
@@ -406,6 +416,7 @@ def integrate(
                 _block_solve(w, nc, dgl, sch, piv, oth, rhs, tmp)
                 u[st, :] = rhs
             err = 0.0
+            emax = -1.0
             finite = True
             for i in range(ns):
                 yn = y[i]
@@ -417,7 +428,11 @@ def integrate(
                 if not math.isfinite(yn):
                     finite = False
                 sc = atol[i] + rtol[i] * max(abs(y[i]), abs(yn))
-                err += (ei / sc) ** 2
+                ri = (ei / sc) ** 2
+                err += ri
+                if ri > emax:
+                    emax = ri
+                    stats[7] = i
             err = math.sqrt(err / ns)
             if not finite or not math.isfinite(err):
                 err = 1e10
@@ -443,5 +458,19 @@ def integrate(
         for i in range(ns):
             if not math.isfinite(y[i]):
                 stats[3] = 2
+                stats[4] = i
+                return h
+        stats[6] = hh
+        stats[8] = t
+        if abs(y[1]) > limits[1]:
+            stats[3] = 5
+            stats[4] = 1
+            stats[5] = y[1]
+            return h
+        for i in range(2, 2 + nc + 4):
+            if abs(y[i]) > limits[2]:
+                stats[3] = 5
+                stats[4] = i
+                stats[5] = y[i]
                 return h
     return h

@@ -119,6 +119,7 @@ class Profile:
                 continue
             if key not in OPERATING_DEFAULTS:
                 raise ConfigError(f"profile {self.id}: unknown operating-point quantity {key!r}")
+            check_operating_value(key, float(value))  # the checks a profile file gets
             op[key] = float(value)
             knots.pop(key, None)
         if set(knots) == {"time_s"}:
@@ -360,17 +361,23 @@ def _key(source: str, table: str, si_key: str) -> str:
     return f"{table}.{_WRITTEN.get((source, table), {}).get(si_key, si_key)}"
 
 
+#: Physically possible values of the operating-point quantities (SI), for profile files and
+#: for simulate()/CLI options alike.
+LIMITS: Final[dict[str, tuple[float, float]]] = {
+    "p_a_pa": (0.0, 1e8),
+    "p_b_pa": (0.0, 1e8),
+    "charge_pa": (1e4, 1e8),
+    "temp_k": (150.0, 500.0),
+    "orifice_area_m2": (0.0, 1e-2),
+    "speed_rad_s": (-5e3, 5e3),
+    "torque_n_m": (-1e4, 1e4),
+    "load_force_n": (-1e7, 1e7),
+}
+
+
 def _check_ranges(op: dict[str, float], knots: dict[str, np.ndarray], source: str) -> None:
     """Physically impossible inputs (negative pressure, temperature, area) fail early."""
-    limits = {
-        "p_a_pa": (0.0, 1e8),
-        "p_b_pa": (0.0, 1e8),
-        "charge_pa": (1e4, 1e8),
-        "temp_k": (150.0, 500.0),
-        "orifice_area_m2": (0.0, 1e-2),
-        "speed_rad_s": (-5e3, 5e3),
-    }
-    for name, (lo, hi) in limits.items():
+    for name, (lo, hi) in LIMITS.items():
         for table, vals in (("operating_point", op.get(name)), ("knots", knots.get(name))):
             if vals is None:
                 continue
@@ -378,3 +385,18 @@ def _check_ranges(op: dict[str, float], knots: dict[str, np.ndarray], source: st
             if np.any(arr < lo) or np.any(arr > hi):
                 key = _key(source, table, name)
                 raise ConfigError(f"{where(source, key)}: outside [{lo:g}, {hi:g}] (SI: {name})")
+
+
+def check_operating_value(name: str, value: float) -> None:
+    """One operating-point value (SI) against :data:`LIMITS`, as a profile file is checked.
+
+    Raises
+    ------
+    ConfigError
+        ``"name: value is outside [lo, hi]"``, naming the SI quantity.
+    """
+    if not math.isfinite(value):
+        raise ConfigError(f"{name}: must be finite, got {value!r}")
+    lo, hi = LIMITS.get(name, (-math.inf, math.inf))
+    if not lo <= value <= hi:
+        raise ConfigError(f"{name}: {value:g} is outside [{lo:g}, {hi:g}]")

@@ -73,7 +73,7 @@ from pumpfdi.prototype import _cache
 from pumpfdi.prototype import _laws as lw
 from pumpfdi.prototype import layout as L
 
-_cache.guard()
+_cache.install()  # before any cache=True function of the package is defined
 TWO_PI = 2.0 * math.pi
 
 

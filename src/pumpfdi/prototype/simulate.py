@@ -73,12 +73,50 @@ class SolverSettings:
         Largest step. [s]
     max_port_fraction : float
         Largest shaft-angle advance per step as a fraction of the barrel-port width [-].
+    max_steps_per_s : float
+        Step cap per simulated second (accepted + rejected): the defaults
+        need 1e5-3e5 per second, a broken model stops with the reason instead of running for
+        minutes (at least 1e4 steps in all). [1/s]
+    envelope_factor : float
+        The run stops with a :class:`~pumpfdi.errors.SimulationError` when the shaft speed or a
+        pressure exceeds this multiple of the set's rated maximum. [-]
     """
 
     rtol: float = 1e-4
     pressure_scale_pa: float = 1e6
     max_step_s: float = 1e-3
     max_port_fraction: float = 0.5
+    max_steps_per_s: float = 5e6
+    envelope_factor: float = 2.0
+
+    def __post_init__(self) -> None:
+        checks = {
+            "rtol": (self.rtol, 1e-12, 1e-2),
+            "pressure_scale_pa": (self.pressure_scale_pa, 1.0, 1e9),
+            "max_step_s": (self.max_step_s, 1e-9, 1.0),
+            "max_port_fraction": (self.max_port_fraction, 1e-3, 10.0),
+            "max_steps_per_s": (self.max_steps_per_s, 1e3, 1e10),
+            "envelope_factor": (self.envelope_factor, 1.0, 100.0),
+        }
+        for name, (value, lo, hi) in checks.items():
+            if not (math.isfinite(value) and lo <= value <= hi):
+                raise ConfigError(f"solver {name}: {value!r} is outside [{lo:g}, {hi:g}]")
+
+    def limits(self, pump: ParameterSet, duration_s: float) -> np.ndarray:
+        """``[max steps, max |speed|, max |pressure|]`` for the integrator (see ``integrate``).
+
+        The envelope is ``envelope_factor`` times the set's ``shaft.max_speed_rad_s`` and
+        ``limits.max_pressure_pa``: a run beyond it is no longer the pump the set describes
+        (a runaway under an excessive torque, a blocked line). [-], [rad/s], [Pa]
+        """
+        steps = max(1e4, self.max_steps_per_s * duration_s)
+        return np.array(
+            [
+                steps,
+                self.envelope_factor * pump.shaft.max_speed_rad_s,
+                self.envelope_factor * pump.limits.max_pressure_pa,
+            ]
+        )
 
     def tolerances(self, n: int) -> tuple[np.ndarray, np.ndarray]:
         """Absolute and relative tolerance per state (SI). [state units], [-]"""
@@ -225,6 +263,7 @@ def simulate(
     model = build_arrays(pset, opts, actuator)
     charge = prof.value("charge_pa", pset.circuit.charge_pressure_pa)
     pt, pv = prof.table(charge)
+    _check_envelope(pset, prof, pv, settings, load_name)
     load_code = _LOAD_CODE[load_name]
     drive_code = L.DRIVE_TORQUE if drive_name == "torque" else L.DRIVE_SPEED
     y = initial_state(model, pset, pt, pv, load_code, charge)
@@ -239,7 +278,10 @@ def simulate(
     # acquisition keeps recording: the FIR (resample_poly: 10 output samples either side)
     # would otherwise see a truncated signal in the last samples. The profile holds its last
     # value over the padding.
-    pad = _FILTER_PAD_SAMPLES if over > 1 else 0
+    # The padding is capped at 5 % of the duration: at a low output rate 16 output periods
+    # would be seconds of extra simulation (a 1 Hz output took 36 s, issue 14); the FIR's
+    # line padding covers what is not simulated.
+    pad = min(_FILTER_PAD_SAMPLES, math.floor(0.05 * duration * sample_rate_hz)) if over > 1 else 0
     ts = np.arange((n_samples - 1 + pad) * over + 1) / (sample_rate_hz * over)
     t_wall = time.perf_counter()
     ys, outs, stats = _integrate(
@@ -269,6 +311,7 @@ def simulate(
         "sample_rate_hz": sample_rate_hz,
         "seed": int(seed),
         "antialias_oversampling": over,
+        "simulated_s": float(ts[-1]),
         "sensors": {"set": sensors, "specs": sn.describe(specs)},
         "solver": {"method": "ROS34PW2 (Rosenbrock-W, L-stable, order 3(2))", **asdict(settings)},
         "solver_stats": {
@@ -285,6 +328,45 @@ def simulate(
         "citations": list(CITATIONS),
     }
     return Run(data, meta, truth)
+
+
+def _check_envelope(
+    pump: ParameterSet, prof: Profile, pv: np.ndarray, settings: SolverSettings, load: str
+) -> None:
+    """The operating point against the parameter set's ratings and the fluid's validity.
+
+    Raises
+    ------
+    ConfigError
+        A speed or port pressure beyond ``envelope_factor`` times the rating, a temperature
+        outside the fluid law's range (one line naming the quantity, the value and the limit).
+    """
+    from pumpfdi.physics.fluid import fluid_properties
+
+    f = settings.envelope_factor
+    top = float(np.max(np.abs(pv[:, L.C_SPEED])))
+    limit = f * pump.shaft.max_speed_rad_s
+    if top > limit:
+        raise ConfigError(
+            f"speed {top * 30 / math.pi:.6g} rpm (profile {prof.id}) exceeds {f:g} x the "
+            f"rated maximum of {pump.id} ({pump.shaft.max_speed_rad_s * 30 / math.pi:.6g} rpm)"
+        )
+    if load == "ports":
+        for col, name in ((L.C_PA, "p_a"), (L.C_PB, "p_b")):
+            p = float(np.max(pv[:, col]))
+            if p > f * pump.limits.max_pressure_pa:
+                raise ConfigError(
+                    f"{name} {p / 1e5:.6g} bar (profile {prof.id}) exceeds {f:g} x the rated "
+                    f"maximum of {pump.id} ({pump.limits.max_pressure_pa / 1e5:.6g} bar)"
+                )
+    lo, hi = fluid_properties(pump.fluid.name).temp_range_k
+    t_lo, t_hi = float(np.min(pv[:, L.C_TEMP])), float(np.max(pv[:, L.C_TEMP]))
+    if t_lo < lo - 1e-6 or t_hi > hi + 1e-6:
+        bad = t_lo if t_lo < lo - 1e-6 else t_hi
+        raise ConfigError(
+            f"temperature {bad - 273.15:.6g} degC (profile {prof.id}) is outside the validity "
+            f"of the {pump.fluid.name} viscosity law ({lo - 273.15:g} to {hi - 273.15:g} degC)"
+        )
 
 
 def _speed_given(prof: Profile, speed_rad_s: float | None) -> bool:
@@ -360,7 +442,9 @@ def _integrate(
     ns = L.n_states(n)
     ys = np.empty((ts.size, ns))
     outs = np.empty((ts.size, L.N_OUT))
-    stats = np.zeros(4)
+    stats = np.zeros(9)
+    stats[8] = 0.0
+    limits = settings.limits(pump, duration)
     hs = hydrostatic_table(model.prm, n)
     kinks = slot_kinks_rad(pump)
     atol, rtol = settings.tolerances(n)
@@ -387,14 +471,10 @@ def _integrate(
             t, t_end, y, h, model.prm, model.clearance_m, model.eccentricity, pt, pv, load,
             drive, rtol, atol, settings.max_step_s, max_angle, kinks, ts[k:k_end],
             ys[k:k_end], outs[k:k_end], ig.TA, ig.TC, ig.TM, ig.TE, ig.STAGE_T, ig.GAMMA, stats,
-            hs,
+            hs, limits,
         )  # fmt: skip
         if stats[3] != 0:
-            reason = {1: "step size underflow", 2: "non-finite state", 3: "singular matrix"}
-            raise SimulationError(
-                f"integrator stopped at t = {t_end:.6g} s: {reason.get(int(stats[3]), '?')} "
-                f"(check the parameter values and the profile)"
-            )
+            raise SimulationError(_stop_reason(stats, n, limits, settings))
         k = k_end
         t = t_end
         if progress and bar is None and time.perf_counter() - t0_wall > 1.0 and t < duration:
@@ -409,6 +489,38 @@ def _integrate(
     if not (np.all(np.isfinite(ys)) and np.all(np.isfinite(outs))):
         raise SimulationError("simulation produced non-finite values")
     return ys, outs, stats
+
+
+def _stop_reason(stats: np.ndarray, n: int, limits: np.ndarray, settings: SolverSettings) -> str:
+    """One line saying why and when the integrator stopped."""
+    names = L.state_names(n)
+    code = int(stats[3])
+    t = float(stats[8])
+    idx = int(stats[4])
+    name = names[idx] if 0 <= idx < len(names) else "?"
+    limiting = names[int(stats[7])] if 0 <= int(stats[7]) < len(names) else "?"
+    if code == 5:
+        value = float(stats[5])
+        if idx == L.OM:
+            rpm = 30.0 / math.pi
+            what = f"shaft speed {value * rpm:.4g} rpm beyond +-{limits[1] * rpm:.4g}"
+        else:
+            what = f"{name} = {value / 1e5:.4g} bar beyond +-{limits[2] / 1e5:.4g} bar"
+        return (
+            f"simulation left the physical envelope at t = {t:.6g} s: {what} "
+            f"(2x the parameter set's limits; check the load, torque and profile)"
+        )
+    if code == 4:
+        return (
+            f"integrator stopped at t = {t:.6g} s after {int(stats[0] + stats[1])} steps "
+            f"(SolverSettings.max_steps_per_s = {settings.max_steps_per_s:g}): step size "
+            f"{stats[6]:.3g} s, limited by the error of {limiting} (check the parameter values)"
+        )
+    reason = {1: "step size underflow", 2: f"non-finite {name}", 3: "singular matrix"}
+    return (
+        f"integrator stopped at t = {t:.6g} s: {reason.get(code, '?')} (error-limiting state "
+        f"{limiting}; check the parameter values and the profile)"
+    )
 
 
 #: Output samples simulated past the end when the anti-aliasing filter is on (> the FIR's

@@ -112,3 +112,13 @@ def test_kidney_continuity_and_bounds() -> None:
     assert a.min() >= 0.0 and a.max() <= AF
     # periodic in the shaft angle
     np.testing.assert_allclose(_area(phi[:1000] + 2 * np.pi), a[:1000], atol=1e-20)
+
+
+@pytest.mark.parametrize("dp", [-3e7, -1e3, 0.0, 50.0, 2e5, 4e7])
+def test_orifice_slope_kernel_is_the_derivative(dp):
+    from pumpfdi.physics.orifices import orifice_flow_m3_s, orifice_flow_slope_m3_s_pa
+
+    h = 1e-3 * max(abs(dp), 1e3)  # central difference, truncation ~ (h/dp)^2
+    fd = (orifice_flow_m3_s(2e-5, dp + h, 850.0, 0.7, 1e3)
+          - orifice_flow_m3_s(2e-5, dp - h, 850.0, 0.7, 1e3)) / (2 * h)  # fmt: skip
+    assert orifice_flow_slope_m3_s_pa(2e-5, dp, 850.0, 0.7, 1e3) == pytest.approx(fd, rel=1e-5)

@@ -14,22 +14,9 @@ from pumpfdi.physics.fluid import (
     fluid_properties,
     liquid_bulk_modulus_pa,
 )
-from pumpfdi.physics.orifices import orifice_flow_m3_s
-from pumpfdi.prototype import _laws
 from pumpfdi.prototype import layout as L
 from pumpfdi.prototype.model import build_arrays
 from pumpfdi.prototype.rhs import _beta, _rho_ratio, evaluate, hydrostatic_table
-
-
-@pytest.mark.parametrize("dp", [-3e7, -1e3, 0.0, 50.0, 2e5, 4e7])
-def test_orifice_law_matches_physics_kernel(dp):
-    q, dq, dqa = _laws.orifice(2e-5, dp, 850.0, 0.7, 1e3)
-    assert q == pytest.approx(float(orifice_flow_m3_s(2e-5, dp, 850.0, 0.7, 1e3)), rel=1e-12)
-    h = 1e-3 * max(abs(dp), 1e3)  # central difference, truncation ~ (h/dp)^2
-    fd = (_laws.orifice(2e-5, dp + h, 850.0, 0.7, 1e3)[0]
-          - _laws.orifice(2e-5, dp - h, 850.0, 0.7, 1e3)[0]) / (2 * h)  # fmt: skip
-    assert dq == pytest.approx(fd, rel=1e-5)
-    assert dqa * 2e-5 == pytest.approx(q, rel=1e-12, abs=1e-30)  # linear in area
 
 
 @pytest.mark.parametrize("p", [2e3, 1e5, 5e6, 3.5e7])
@@ -91,12 +78,20 @@ def test_jacobian_matches_finite_differences(pump, load, drive):
             evaluate(0.0, yy, m.prm, m.clearance_m, m.eccentricity, pt, pv, load, drive, f,
                      np.zeros((ns, ns)), out, False, hs)  # fmt: skip
         fd[:, j] = (f1 - f2) / (2 * h)
-    # Entries the W-method may approximate (documented in rhs.py): capacitance derivatives
-    # (d/dp of bulk modulus and accumulator gas volume, d/dtheta of the chamber volume),
-    # density-ratio factors (~1e-2 relative) and the angle dependence of friction. So the
-    # check is on the flow/force entries: each within 5 % of the row's largest entry.
-    cols = [j for j in range(ns) if j != L.TH]
+    # Every entry, every column (issue 10 item 5): the analytic Jacobian of the assembled model
+    # against central differences, each column weighted by a typical excursion of its state
+    # (10 MPa, 1 rad, 1000 rad/s, 1 um, 1 cm/s, 1 cm, 0.1 m/s) so that the entries of a row
+    # are comparable. Tolerance: 1e-3 of the row's largest weighted entry (central-difference
+    # truncation ~1e-6; the one approximation left is the density-ratio derivative of booked
+    # flows, p / K ~ 1e-2 of q / (g dp), below 1e-3).
+    names = L.state_names(n)
+    w = np.full(ns, 1e7)
+    w[[L.TH, L.OM, i_xb, i_vb, i_xr, i_vr]] = [1.0, 1e3, 1e-6, 1e-2, 1e-2, 1e-1]
+    bad = []
     for i in range(ns):
-        row = np.max(np.abs(fd[i, cols])) + 1e-300
-        err = np.max(np.abs(jac[i, cols] - fd[i, cols])) / row
-        assert err < 0.05, (i, err)
+        row = np.max(np.abs(fd[i] * w)) + 1e-300
+        for j in range(ns):
+            err = abs(jac[i, j] - fd[i, j]) * w[j] / row
+            if err > 1e-3:
+                bad.append(f"d {names[i]} / d {names[j]}: {jac[i, j]:.6g} vs fd {fd[i, j]:.6g}")
+    assert not bad, "\n".join(bad)

@@ -31,6 +31,7 @@ __all__ = [
     "smooth_max",
     "smooth_min",
     "smooth_positive",
+    "smooth_positive_slope",
     "smooth_sign",
     "smooth_step",
 ]
@@ -171,6 +172,30 @@ def smooth_positive(x: Any, eps: Any) -> Any:
     1.0
     """
     return 0.5 * (x + np.sqrt(x * x + eps * eps))
+
+
+@jitable
+def smooth_positive_slope(x: Any, eps: Any) -> Any:
+    """Derivative of :func:`smooth_positive`, ``(1 + x / sqrt(x^2 + eps^2)) / 2``.
+
+    Parameters
+    ----------
+    x : float or ndarray
+        Argument. [any unit]
+    eps : float or ndarray
+        Regularisation width, > 0. [unit of x]
+
+    Returns
+    -------
+    float or ndarray
+        Slope in (0, 1), 1/2 at ``x = 0``. [-]
+
+    Examples
+    --------
+    >>> float(smooth_positive_slope(0.0, 2.0))
+    0.5
+    """
+    return 0.5 * (1.0 + x / np.sqrt(x * x + eps * eps))
 
 
 @jitable

@@ -36,6 +36,8 @@ from pumpfdi.physics._smooth import jitable
 
 __all__ = [
     "KERNELS",
+    "annular_gap_conductance_m3_s_pa",
+    "annular_gap_damping_n_s_m",
     "annular_gap_friction_force_n",
     "annular_gap_leakage_m3_s",
     "annular_gap_power_loss_w",
@@ -46,6 +48,111 @@ __all__ = [
     "piston_eccentricity_ratio",
     "sector_land_shape_factor",
 ]
+
+
+@jitable
+def annular_gap_conductance_m3_s_pa(
+    radius_m: Any,
+    clearance_m: Any,
+    eccentricity_ratio: Any,
+    length_m: Any,
+    viscosity_pa_s: Any,
+) -> Any:
+    """Pressure conductance of the eccentric annular piston/bore gap (003 eq. 3, row 1).
+
+    Parameters
+    ----------
+    radius_m : float or ndarray
+        Piston radius ``r``. [m]
+    clearance_m : float or ndarray
+        Mean radial clearance ``h0``. [m]
+    eccentricity_ratio : float or ndarray
+        ``eps = e / h0``, in [0, 1). [-]
+    length_m : float or ndarray
+        Sealing length ``L``. [m]
+    viscosity_pa_s : float or ndarray
+        Dynamic viscosity ``eta``. [Pa s]
+
+    Returns
+    -------
+    float or ndarray
+        ``G = pi r h0^3 (1 + 1.5 eps^2) / (6 eta L)``. [m3/(s Pa)]
+
+    Notes
+    -----
+    The Poiseuille coefficient of eq. (3) of [1]_ (first row):
+
+    .. math:: G = \\frac{\\pi r h_0^3}{6 \\eta L}\\left[1 + 1.5 \\epsilon^2\\right]
+
+    References
+    ----------
+    .. [1] J.-C. Maré et al., FPMC2014, Bath, 2014, doi: 10.1115/FPMC2014-7803.
+
+    Examples
+    --------
+    >>> round(float(annular_gap_conductance_m3_s_pa(3e-3, 12e-6, 0.0, 15e-3, 0.012)) * 1e14, 4)
+    1.508
+    """
+    return (
+        np.pi
+        * radius_m
+        * clearance_m**3
+        / (6.0 * viscosity_pa_s * length_m)
+        * (1.0 + 1.5 * eccentricity_ratio * eccentricity_ratio)
+    )
+
+
+@jitable
+def annular_gap_damping_n_s_m(
+    radius_m: Any,
+    clearance_m: Any,
+    eccentricity_ratio: Any,
+    length_m: Any,
+    viscosity_pa_s: Any,
+) -> Any:
+    """Viscous (Couette) damping coefficient of the eccentric annular gap (003 eq. 3, row 2).
+
+    Parameters
+    ----------
+    radius_m : float or ndarray
+        Piston radius ``r``. [m]
+    clearance_m : float or ndarray
+        Mean radial clearance ``h0``. [m]
+    eccentricity_ratio : float or ndarray
+        ``eps = e / h0``, in [0, 1). [-]
+    length_m : float or ndarray
+        Sealing length ``L``. [m]
+    viscosity_pa_s : float or ndarray
+        Dynamic viscosity ``eta``. [Pa s]
+
+    Returns
+    -------
+    float or ndarray
+        ``C = 2 pi r eta L / (h0 sqrt(1 - eps^2))``. [N s/m]
+
+    Notes
+    -----
+    The velocity coefficient of eq. (3) of [1]_ (second row):
+
+    .. math:: C = \\frac{2 \\pi r \\eta L}{h_0 \\sqrt{1 - \\epsilon^2}}
+
+    References
+    ----------
+    .. [1] J.-C. Maré et al., FPMC2014, Bath, 2014, doi: 10.1115/FPMC2014-7803.
+
+    Examples
+    --------
+    >>> round(float(annular_gap_damping_n_s_m(3e-3, 12e-6, 0.0, 15e-3, 0.012)), 4)
+    0.2827
+    """
+    return (
+        2.0
+        * np.pi
+        * radius_m
+        * viscosity_pa_s
+        * length_m
+        / (clearance_m * np.sqrt(1.0 - eccentricity_ratio * eccentricity_ratio))
+    )
 
 
 @jitable
@@ -102,12 +209,8 @@ def annular_gap_leakage_m3_s(
     >>> round(float(q) * 6e7, 3)  # cm3/min: 7-piston EHA pump, 12 um, 100 bar
     9.048
     """
-    conductance = (
-        np.pi
-        * radius_m
-        * clearance_m**3
-        / (6.0 * viscosity_pa_s * length_m)
-        * (1.0 + 1.5 * eccentricity_ratio * eccentricity_ratio)
+    conductance = annular_gap_conductance_m3_s_pa(
+        radius_m, clearance_m, eccentricity_ratio, length_m, viscosity_pa_s
     )
     return np.pi * radius_m * clearance_m * velocity_m_s + conductance * dp_pa
 
@@ -164,13 +267,8 @@ def annular_gap_friction_force_n(
     >>> round(float(f), 4)
     0.2827
     """
-    damping = (
-        2.0
-        * np.pi
-        * radius_m
-        * viscosity_pa_s
-        * length_m
-        / (clearance_m * np.sqrt(1.0 - eccentricity_ratio * eccentricity_ratio))
+    damping = annular_gap_damping_n_s_m(
+        radius_m, clearance_m, eccentricity_ratio, length_m, viscosity_pa_s
     )
     return damping * velocity_m_s - np.pi * radius_m * clearance_m * dp_pa
 
@@ -228,20 +326,11 @@ def annular_gap_power_loss_w(
     >>> round(float(p), 4)
     1.508
     """
-    g = (
-        np.pi
-        * radius_m
-        * clearance_m**3
-        / (6.0 * viscosity_pa_s * length_m)
-        * (1.0 + 1.5 * eccentricity_ratio * eccentricity_ratio)
+    g = annular_gap_conductance_m3_s_pa(
+        radius_m, clearance_m, eccentricity_ratio, length_m, viscosity_pa_s
     )
-    c = (
-        2.0
-        * np.pi
-        * radius_m
-        * viscosity_pa_s
-        * length_m
-        / (clearance_m * np.sqrt(1.0 - eccentricity_ratio * eccentricity_ratio))
+    c = annular_gap_damping_n_s_m(
+        radius_m, clearance_m, eccentricity_ratio, length_m, viscosity_pa_s
     )
     return g * dp_pa * dp_pa + c * velocity_m_s * velocity_m_s
 
@@ -531,6 +620,8 @@ def barrel_viscous_moment_n_m(
 
 #: Kernels of this module (compiled by the prototype with ``numba.njit``).
 KERNELS: Final = (
+    annular_gap_conductance_m3_s_pa,
+    annular_gap_damping_n_s_m,
     annular_gap_leakage_m3_s,
     annular_gap_friction_force_n,
     annular_gap_power_loss_w,

@@ -31,6 +31,7 @@ __all__ = [
     "kidney_slot_area_m2",
     "laminar_transition_dp_pa",
     "orifice_flow_m3_s",
+    "orifice_flow_slope_m3_s_pa",
 ]
 
 
@@ -93,6 +94,65 @@ def orifice_flow_m3_s(
         * np.sqrt(2.0 / density_kg_m3)
         * dp_pa
         / np.sqrt(np.sqrt(dp_pa * dp_pa + dp_laminar_pa * dp_laminar_pa))
+    )
+
+
+@jitable
+def orifice_flow_slope_m3_s_pa(
+    area_m2: Any,
+    dp_pa: Any,
+    density_kg_m3: Any,
+    discharge_coefficient: Any,
+    dp_laminar_pa: Any,
+) -> Any:
+    """Slope ``dQ / d(dp)`` of :func:`orifice_flow_m3_s` (the conductance the Jacobian needs).
+
+    Parameters
+    ----------
+    area_m2 : float or ndarray
+        Throttling area, >= 0. [m2]
+    dp_pa : float or ndarray
+        Pressure difference. [Pa]
+    density_kg_m3 : float or ndarray
+        Fluid density. [kg/m3]
+    discharge_coefficient : float or ndarray
+        ``C_d``. [-]
+    dp_laminar_pa : float or ndarray
+        Transition pressure difference, > 0. [Pa]
+
+    Returns
+    -------
+    float or ndarray
+        ``dQ/d(dp) = C_d A sqrt(2/rho) (dp^2/2 + dp_t^2) (dp^2 + dp_t^2)^(-5/4)``, > 0.
+        [m3/(s Pa)]
+
+    Notes
+    -----
+    Derivative of eq. (17) of [1]_ as regularised in :func:`orifice_flow_m3_s`; the flow is
+    linear in the area, so ``dQ/dA = Q / A``.
+
+    .. math:: \\frac{dQ}{d\\Delta p} = C_d A \\sqrt{\\frac{2}{\\rho}}
+        \\frac{\\Delta p^2/2 + \\Delta p_t^2}{(\\Delta p^2 + \\Delta p_t^2)^{5/4}}
+
+    References
+    ----------
+    .. [1] "Multidisciplinary design optimization of a swash-plate axial piston pump,"
+       *Appl. Sci.*, vol. 6, no. 12, p. 399, 2016, doi: 10.3390/app6120399.
+
+    Examples
+    --------
+    >>> g = orifice_flow_slope_m3_s_pa(1.5e-6, 100e5, 850.0, 0.7, 1e3)
+    >>> q = orifice_flow_m3_s(1.5e-6, 100e5, 850.0, 0.7, 1e3)
+    >>> round(float(g * 100e5 / q), 6)  # turbulent: Q ~ sqrt(dp), so dp Q' / Q = 1/2
+    0.5
+    """
+    s = dp_pa * dp_pa + dp_laminar_pa * dp_laminar_pa
+    return (
+        discharge_coefficient
+        * area_m2
+        * np.sqrt(2.0 / density_kg_m3)
+        * (0.5 * dp_pa * dp_pa + dp_laminar_pa * dp_laminar_pa)
+        / (s * np.sqrt(np.sqrt(s)))
     )
 
 
@@ -223,4 +283,9 @@ def kidney_slot_area_m2(
 
 
 #: Kernels of this module (compiled by the prototype with ``numba.njit``).
-KERNELS: Final = (orifice_flow_m3_s, laminar_transition_dp_pa, kidney_slot_area_m2)
+KERNELS: Final = (
+    orifice_flow_m3_s,
+    orifice_flow_slope_m3_s_pa,
+    laminar_transition_dp_pa,
+    kidney_slot_area_m2,
+)

@@ -22,11 +22,11 @@ import numpy as np
 from numba import njit
 
 from pumpfdi.params import ParameterSet
+from pumpfdi.physics._smooth import smooth_positive
 from pumpfdi.physics.fluid import density_kg_m3, walther_kinematic_viscosity_m2_s
-from pumpfdi.physics.gaps import piston_eccentricity_ratio
+from pumpfdi.physics.gaps import annular_gap_conductance_m3_s_pa, piston_eccentricity_ratio
 from pumpfdi.physics.orifices import kidney_slot_area_m2
 from pumpfdi.physics.plate import NODE_A, NODE_B, max_bridges, plate_land_layout
-from pumpfdi.prototype import _laws as lw
 from pumpfdi.prototype import layout as L
 from pumpfdi.prototype.model import ModelOptions, build_arrays
 
@@ -164,8 +164,7 @@ def leakage_conductances(
     )  # fmt: skip
     mu = float(nu * rho)
     hmin = prm[L.H_MIN]
-    h, _ = lw.smooth_pos(prm[L.H_REF] - 0.2 * hmin, 0.2 * hmin)  # as rhs.evaluate at zero lift
-    h += 0.2 * hmin
+    h = smooth_positive(prm[L.H_REF] - 0.2 * hmin, 0.2 * hmin) + 0.2 * hmin  # rhs, zero lift
     land = h**3 / (12.0 * mu)
     rp, lgap = prm[L.R_P], prm[L.L_GAP]
     f_ref = prm[L.M_PISTON] * prm[L.PITCH_R] * prm[L.ECC_WREF] ** 2
@@ -176,7 +175,7 @@ def leakage_conductances(
             prm[L.ECC_MAX], f_ref,
         )  # fmt: skip
         h0 = arrays.clearance_m[i]
-        gaps.append(math.pi * rp * h0**3 / (6.0 * mu * lgap) * (1.0 + 1.5 * e * e))
+        gaps.append(float(annular_gap_conductance_m3_s_pa(rp, h0, e, lgap, mu)))
     th = np.linspace(0.0, 2.0 * math.pi, int(angle_points), endpoint=False)
     frac_a: list[float] = []
     frac_b: list[float] = []

@@ -90,8 +90,6 @@ PARAM_NAMES: Final[tuple[str, ...]] = (
     "r3_m",
     "r4_m",
     "hole_area_m2",
-    "hydrostatic_coeff_a_m2",
-    "hydrostatic_coeff_b_m2",
     "kidney_angle_rad",
     "radial_land_shape_factor_1_rad",
     "bridge_land_shape_factor_rad",
@@ -197,8 +195,6 @@ R1: Final = _IDX["r1_m"]
 R2: Final = _IDX["r2_m"]
 R3: Final = _IDX["r3_m"]
 R4: Final = _IDX["r4_m"]
-KHS_A: Final = _IDX["hydrostatic_coeff_a_m2"]
-KHS_B: Final = _IDX["hydrostatic_coeff_b_m2"]
 A_HOLE: Final = _IDX["hole_area_m2"]
 KIDNEY_ANG: Final = _IDX["kidney_angle_rad"]
 SF_RAD: Final = _IDX["radial_land_shape_factor_1_rad"]

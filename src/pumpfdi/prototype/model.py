@@ -15,8 +15,6 @@ import numpy as np
 
 from pumpfdi.errors import ConfigError
 from pumpfdi.params import ParameterSet
-from pumpfdi.params.schema import Geometry
-from pumpfdi.physics.barrel import barrel_hydrostatic_force_n
 from pumpfdi.physics.bearings import BEARINGS
 from pumpfdi.physics.fluid import fluid_properties
 from pumpfdi.physics.gaps import bridge_land_shape_factor, kidney_land_shape_factor
@@ -170,8 +168,6 @@ def build_arrays(
         "r3_m": r3,
         "r4_m": r4,
         "hole_area_m2": g.barrel_hole_area_m2,
-        "hydrostatic_coeff_a_m2": _hydrostatic_coeff(g, 1),
-        "hydrostatic_coeff_b_m2": _hydrostatic_coeff(g, 2),
         "kidney_angle_rad": g.slot_a_angle_rad,
         # valve-plate lands from the plate geometry (physics.plate): radial inner + outer land
         # per radian of the kidney ring, circumferential bridge factor ln(R3/R2) per radian of
@@ -261,17 +257,6 @@ def build_arrays(
         eccentricity=np.asarray(lk.piston_eccentricity_ratio, dtype=np.float64),
         displacement_m3_rad=g.displacement_m3_rad,
     )
-
-
-def _hydrostatic_coeff(g: Geometry, port: int) -> float:
-    """Shaft-angle mean of d F_hs / d p_port (barrel row of the Jacobian only). [m2]"""
-    th = np.linspace(0.0, 2.0 * math.pi / g.n_pistons, 64, endpoint=False)
-    p1, p2 = (1.0, 0.0) if port == 1 else (0.0, 1.0)
-    f = barrel_hydrostatic_force_n(
-        0.0, p1, p2, g.slot_a_angle_rad, g.barrel_hole_area_m2, th,
-        g.r1_m, g.r2_m, g.r3_m, g.r4_m, g.n_pistons,
-    )  # fmt: skip
-    return float(np.mean(f))
 
 
 def _leak(circuit: object, side: str) -> float:

@@ -36,6 +36,7 @@ import math
 import numpy as np
 from numba import njit
 
+from pumpfdi.physics._smooth import smooth_positive, smooth_positive_slope
 from pumpfdi.physics.barrel import (
     barrel_hydrostatic_force_n,
     barrel_squeeze_film_damping_n_s_m,
@@ -62,15 +63,20 @@ from pumpfdi.physics.fluid import (
     walther_kinematic_viscosity_m2_s,
 )
 from pumpfdi.physics.gaps import (
+    annular_gap_conductance_m3_s_pa,
+    annular_gap_damping_n_s_m,
     annular_gap_friction_force_n,
     annular_gap_leakage_m3_s,
     barrel_viscous_moment_n_m,
     piston_eccentricity_ratio,
 )
-from pumpfdi.physics.orifices import kidney_slot_area_m2
+from pumpfdi.physics.orifices import (
+    kidney_slot_area_m2,
+    orifice_flow_m3_s,
+    orifice_flow_slope_m3_s_pa,
+)
 from pumpfdi.physics.plate import NODE_A, NODE_B, plate_land_layout
 from pumpfdi.prototype import _cache
-from pumpfdi.prototype import _laws as lw
 from pumpfdi.prototype import layout as L
 
 _cache.install()  # before any cache=True function of the package is defined
@@ -111,6 +117,8 @@ def _flow(
     dqc: float,
     ru: float,
     rd: float,
+    su: float,
+    sd: float,
 ) -> float:
     """Book a flow ``q`` from node ``u`` to node ``d`` (``-1``: not a state) into ``dy``/``jac``.
 
@@ -120,12 +128,15 @@ def _flow(
     every node gains exactly what the other loses: the circuit conserves mass when
     fluid is compressed in a chamber and expands through an orifice. ``g = dq/dp_u = -dq/dp_d``;
     ``dqc = dq/dy[col]`` for one extra dependency (``col`` >= 0). Rows hold the net inflow and
-    its derivatives until scaled by the node's density ratio and capacitance. Returns the
-    booked (mass / reference density) flow.
+    its derivatives until scaled by the node's density ratio and capacitance; ``su``/``sd`` are
+    the density ratios' pressure slopes ``r / K`` (:func:`_rslope`). Returns the booked
+    (mass / reference density) flow.
     """
     f = 0.5 * (ru + rd)
+    qv = q
     q = q * f
-    g = g * f
+    gu = g * f + 0.5 * qv * su  # d(q f)/dp_u, density of the mean included
+    gd = g * f - 0.5 * qv * sd  # -d(q f)/dp_d
     dqc = dqc * f
     if u >= 0:
         dy[u] -= q
@@ -134,18 +145,25 @@ def _flow(
     if not wj:
         return q
     if u >= 0:
-        jac[u, u] -= g
+        jac[u, u] -= gu
         if d >= 0:
-            jac[u, d] += g
+            jac[u, d] += gd
         if col >= 0:
             jac[u, col] -= dqc
     if d >= 0:
-        jac[d, d] -= g
+        jac[d, d] -= gd
         if u >= 0:
-            jac[d, u] += g
+            jac[d, u] += gu
         if col >= 0:
             jac[d, col] += dqc
     return q
+
+
+@njit(cache=True, inline="always")
+def _rslope(r: float, p: float, k0t: float, prm: np.ndarray) -> float:
+    """Pressure slope of a density ratio, ``d r / d p = r / K(p)`` (tangent modulus). [1/Pa]"""
+    k: float = tangent_bulk_modulus_pa(p, k0t, prm[L.BETA_PC])
+    return r / k
 
 
 @njit(cache=True, inline="always")
@@ -179,6 +197,10 @@ def _plate_lands(
     r_a: float,
     r_b: float,
     r_c: float,
+    ss: np.ndarray,
+    s_a: float,
+    s_b: float,
+    s_c: float,
     dy: np.ndarray,
     jac: np.ndarray,
     wj: bool,
@@ -221,18 +243,22 @@ def _plate_lands(
         r = L.P0 + k
         dp = y[r] - pc
         q = g_rad * arc[k] * dp
-        qb = _flow(dy, jac, wj, r, i_pc, q, g_rad * arc[k], i_xb, dgh * arc[k] * dp, rr[k], r_c)
+        qb = _flow(
+            dy, jac, wj, r, i_pc, q, g_rad * arc[k], i_xb, dgh * arc[k] * dp, rr[k], r_c, ss[k], s_c
+        )
         if wj:
             _dep(jac, r, i_pc, L.TH, g_rad * (arc_p[k] - arc_m[k]) / (2 * d) * dp, rr[k], r_c)
         q_l += qb
     for side in range(2):
         if side == 0:
-            node, p, arc_s, rs, dads = na, pa, arc_a, r_a, (ap_ - am_) / (2 * d)
+            node, p, arc_s, rs, sn, dads = na, pa, arc_a, r_a, s_a, (ap_ - am_) / (2 * d)
         else:
-            node, p, arc_s, rs, dads = nb, pb, arc_b, r_b, (bp_ - bm_) / (2 * d)
+            node, p, arc_s, rs, sn, dads = nb, pb, arc_b, r_b, s_b, (bp_ - bm_) / (2 * d)
         dp = p - pc
         q = g_rad * arc_s * dp
-        qb = _flow(dy, jac, wj, node, i_pc, q, g_rad * arc_s, i_xb, dgh * arc_s * dp, rs, r_c)
+        qb = _flow(
+            dy, jac, wj, node, i_pc, q, g_rad * arc_s, i_xb, dgh * arc_s * dp, rs, r_c, sn, s_c
+        )
         if wj:
             _dep(jac, node, i_pc, L.TH, g_rad * dads * dp, rs, r_c)
         q_l += qb
@@ -246,21 +272,21 @@ def _plate_lands(
         left = bl[j]
         right = br[j]
         if left == NODE_A:
-            ul, pl, rl = na, pa, r_a
+            ul, pl, rl, sl = na, pa, r_a, s_a
         elif left == NODE_B:
-            ul, pl, rl = nb, pb, r_b
+            ul, pl, rl, sl = nb, pb, r_b, s_b
         else:
-            ul, pl, rl = L.P0 + left, y[L.P0 + left], rr[left]
+            ul, pl, rl, sl = L.P0 + left, y[L.P0 + left], rr[left], ss[left]
         if right == NODE_A:
-            ur, pr, rrt = na, pa, r_a
+            ur, pr, rrt, srt = na, pa, r_a, s_a
         elif right == NODE_B:
-            ur, pr, rrt = nb, pb, r_b
+            ur, pr, rrt, srt = nb, pb, r_b, s_b
         else:
-            ur, pr, rrt = L.P0 + right, y[L.P0 + right], rr[right]
+            ur, pr, rrt, srt = L.P0 + right, y[L.P0 + right], rr[right], ss[right]
         inv = 1.0 / (bw[j] + dmin)
         g = g_c * inv
         dp = pl - pr
-        qb = _flow(dy, jac, wj, ul, ur, g * dp, g, i_xb, 3.0 * g * dp / h * dh, rl, rrt)
+        qb = _flow(dy, jac, wj, ul, ur, g * dp, g, i_xb, 3.0 * g * dp / h * dh, rl, rrt, sl, srt)
         if wj and same:
             dlen = (bwp[j] - bwm[j]) / (2 * d)
             _dep(jac, ul, ur, L.TH, -g * inv * dlen * dp, rl, rrt)
@@ -344,7 +370,7 @@ def evaluate(
     # ---------------------------------------------------------------- film height
     h_raw = prm[L.H_REF] + y[i_xb]
     hmin = prm[L.H_MIN]
-    h, dh = lw.smooth_pos(h_raw - 0.2 * hmin, 0.2 * hmin)  # stays > 0.2 h_min (regularised)
+    h, dh = _ramp(h_raw - 0.2 * hmin, 0.2 * hmin)  # stays > 0.2 h_min (regularised)
     h += 0.2 * hmin
     h3 = h * h * h
     land = h3 / (12.0 * mu)
@@ -359,6 +385,11 @@ def evaluate(
     r_b = _rho_ratio(pb, k0t, prm)
     r_c = _rho_ratio(pc, k0t, prm)
     r_acc = _rho_ratio(pacc, k0t, prm)
+    s_a = _rslope(r_a, pa, k0t, prm)
+    s_b = _rslope(r_b, pb, k0t, prm)
+    s_c = _rslope(r_c, pc, k0t, prm)
+    s_acc = _rslope(r_acc, pacc, k0t, prm)
+    ss = np.empty(n)  # chamber density-ratio slopes
     q_a = 0.0  # flow out of pump port A
     q_b = 0.0  # flow into pump port B
     q_leak = 0.0
@@ -370,6 +401,8 @@ def evaluate(
     f_ry = 0.0
     step = TWO_PI / n
     need_tq = drive == L.DRIVE_TORQUE or out.size >= L.N_OUT
+    kfs = np.zeros(n)  # torque-drive Jacobian: d f_ax / d p and f_ax per piston
+    fas = np.zeros(n)
     f_ref = prm[L.M_PISTON] * prm[L.PITCH_R] * prm[L.ECC_WREF] ** 2
     rr = np.empty(n)  # chamber density ratios
     for i in range(n):
@@ -380,28 +413,39 @@ def evaluate(
         # kidney slots (physics kernel; angle derivative by central difference)
         aa, daa = _slot(phi, prm[L.SA0], prm[L.SA1], prm, wj)
         ab, dab = _slot(phi, prm[L.SB0], prm[L.SB1], prm, wj)
-        qa_i, ga, qaa = lw.orifice(aa, p - pa, rho, cdslot, dpl)
-        qb_i, gb, qbb = lw.orifice(ab, p - pb, rho, cdslot, dpl)
+        qa_i, ga, qaa = _orifice(aa, p - pa, rho, cdslot, dpl)
+        qb_i, gb, qbb = _orifice(ab, p - pb, rho, cdslot, dpl)
         ri = _rho_ratio(p, k0t, prm)
         rr[i] = ri
-        q_a += _flow(dy, jac, wj, r, na, qa_i, ga, L.TH, qaa * daa, ri, r_a)
-        q_b -= _flow(dy, jac, wj, r, nb, qb_i, gb, L.TH, qbb * dab, ri, r_b)
+        si_ = _rslope(ri, p, k0t, prm)
+        ss[i] = si_
+        q_a += _flow(dy, jac, wj, r, na, qa_i, ga, L.TH, qaa * daa, ri, r_a, si_, s_a)
+        q_b -= _flow(dy, jac, wj, r, nb, qb_i, gb, L.TH, qbb * dab, ri, r_b, si_, s_b)
         # annular piston gap (003 eq. 3): Poiseuille with eccentricity + Couette drag
         h0 = clr[i]
         e = piston_eccentricity_ratio(
             om, prm[L.M_PISTON], prm[L.PITCH_R], ecc[i], prm[L.ECC_MAX], f_ref
         )
         v_in = a * om * s  # piston velocity into the bore (chamber shrinking)
-        g_gap = math.pi * rp * h0**3 / (6.0 * mu * lgap) * (1.0 + 1.5 * e * e)
+        g_gap = annular_gap_conductance_m3_s_pa(rp, h0, e, lgap, mu)
         q_gap = annular_gap_leakage_m3_s(p - pc, -v_in, rp, h0, e, lgap, mu)
-        q_gap = _flow(dy, jac, wj, r, i_pc, q_gap, g_gap, -1, 0.0, ri, r_c)
+        q_gap = _flow(dy, jac, wj, r, i_pc, q_gap, g_gap, -1, 0.0, ri, r_c, si_, s_c)
         q_leak += q_gap
+        if wj and drive == L.DRIVE_TORQUE:
+            # speed dependence of the gap flow: Couette term and eccentricity (kernels)
+            de = _ecc_slope(om, ecc[i], prm, f_ref)
+            dg = (
+                annular_gap_conductance_m3_s_pa(rp, h0, e + 1e-6, lgap, mu)
+                - annular_gap_conductance_m3_s_pa(rp, h0, e - 1e-6, lgap, mu)
+            ) / 2e-6
+            dq_dom = -math.pi * rp * h0 * a * s + dg * de * (p - pc)
+            _dep(jac, r, i_pc, L.OM, dq_dom, ri, r_c)
 
     # ---------------------------------------------------------------- valve-plate lands
     # (sub-models 3 and 5): the kidney ring partitioned into slot regions, the chamber ports'
     # parts outside the slots and the bridges between them (physics.plate, every arc once)
     dqa, dqb, dql = _plate_lands(th, y, prm, n, pa, pb, pc, na, nb, i_pc, i_xb, land, h, dh,
-                                 rr, r_a, r_b, r_c, dy, jac, wj)  # fmt: skip
+                                 rr, r_a, r_b, r_c, ss, s_a, s_b, s_c, dy, jac, wj)  # fmt: skip
     q_a += dqa
     q_b += dqb
     q_leak += dql
@@ -436,7 +480,7 @@ def evaluate(
             jac[r, L.TH] += ap * a * om * c / cap  # -d(dV/dt)/d theta
             jac[r, L.TH] += dy[r] * ap * a * s / vol  # -dy * (dV/d theta) / V
             if drive == L.DRIVE_TORQUE:
-                jac[r, L.OM] += (ap * a * s + math.pi * rp * h0 * a * s) / cap
+                jac[r, L.OM] += ap * a * s / cap  # -d(dV/dt)/d omega
         # forces and torque (the torque only when it matters: torque drive or an output
         # sample; in speed drive it does not feed back into the states)
         dpc = p - pc
@@ -444,7 +488,7 @@ def evaluate(
         if need_tq:
             arm = a * s
             f_ax = dpc * (ap + math.pi * rp * h0)
-            c_fric = 2.0 * math.pi * rp * mu * lgap / (h0 * math.sqrt(1.0 - e * e))
+            c_fric = annular_gap_damping_n_s_m(rp, h0, e, lgap, mu)
             # pressure force on the piston + gap viscous force (003 eq. 3 second row, v = -v_in)
             f_gap = annular_gap_friction_force_n(dpc, -v_in, rp, h0, e, lgap, mu)
             torque += (dpc * ap - f_gap) * arm
@@ -453,11 +497,20 @@ def evaluate(
             f_rx += f_ax * c
             f_ry += f_ax * s
             if wj and drive == L.DRIVE_TORQUE:
-                jac[L.OM, r] -= (ap + math.pi * rp * h0) * arm / prm[L.J_SHAFT]
-                jac[L.OM, i_pc] += (ap + math.pi * rp * h0) * arm / prm[L.J_SHAFT]
+                kf = ap + math.pi * rp * h0  # d f_ax / d p
+                kfs[i] = kf
+                fas[i] = f_ax
+                jac[L.OM, r] -= kf * arm / prm[L.J_SHAFT]
+                jac[L.OM, i_pc] += kf * arm / prm[L.J_SHAFT]
                 jac[L.OM, L.TH] -= (f_ax * a * c + 2.0 * c_fric * a * a * om * s * c) / prm[
                     L.J_SHAFT
                 ]
+                de = _ecc_slope(om, ecc[i], prm, f_ref)
+                dc = (
+                    annular_gap_damping_n_s_m(rp, h0, e + 1e-6, lgap, mu)
+                    - annular_gap_damping_n_s_m(rp, h0, e - 1e-6, lgap, mu)
+                ) / 2e-6
+                dtq_dom += dc * de * om * arm * arm
         if wj:
             jac[i_vb, r] -= (ap - prm[L.A_HOLE]) / prm[L.M_BARREL]
             jac[i_vb, i_pc] += (ap - prm[L.A_HOLE]) / prm[L.M_BARREL]
@@ -467,27 +520,29 @@ def evaluate(
     # ports load (test bench, 003 Fig. 7): the case drains to a reservoir held at the charge
     # pressure; otherwise to the EHA charge accumulator, which re-feeds the lines.
     nacc = -1 if ports else i_acc
-    q_ca = _flow(dy, jac, wj, i_pc, nacc, q_ca, prm[L.G_CA], -1, 0.0, r_c, r_acc)
+    q_ca = _flow(dy, jac, wj, i_pc, nacc, q_ca, prm[L.G_CA], -1, 0.0, r_c, r_acc, s_c, s_acc)
+    if wj and ports:  # the reservoir held at the accumulator state's (charge) pressure
+        _dep(jac, i_pc, -1, i_acc, -prm[L.G_CA], r_c, r_acc)
     if not ports:
         crk = prm[L.CV_CRACK]
         ful = prm[L.CV_FULL]
         q1, g1, x1 = _check(pacc - pa, crk, ful, prm[L.CV_AREA], prm[L.CV_LEAK_A], rho, cd, dpl)
-        _flow(dy, jac, wj, i_acc, na, q1, g1 + x1, -1, 0.0, r_acc, r_a)
+        _flow(dy, jac, wj, i_acc, na, q1, g1 + x1, -1, 0.0, r_acc, r_a, s_acc, s_a)
         q2, g2, x2 = _check(pacc - pb, crk, ful, prm[L.CV_AREA], prm[L.CV_LEAK_B], rho, cd, dpl)
-        _flow(dy, jac, wj, i_acc, nb, q2, g2 + x2, -1, 0.0, r_acc, r_b)
+        _flow(dy, jac, wj, i_acc, nb, q2, g2 + x2, -1, 0.0, r_acc, r_b, s_acc, s_b)
         # relief valves: the setting is an absolute line pressure (schema), outlet to charge
         rset = prm[L.RV_SET]
         rful = rset + prm[L.RV_FULL]
         q3, g3, x3 = _relief(pa, pacc, rset, rful, prm[L.RV_AREA], rho, cd, dpl)
-        _flow(dy, jac, wj, na, i_acc, q3, g3, na, x3, r_a, r_acc)
+        _flow(dy, jac, wj, na, i_acc, q3, g3, na, x3, r_a, r_acc, s_a, s_acc)
         q4, g4, x4 = _relief(pb, pacc, rset, rful, prm[L.RV_AREA], rho, cd, dpl)
-        _flow(dy, jac, wj, nb, i_acc, q4, g4, nb, x4, r_b, r_acc)
+        _flow(dy, jac, wj, nb, i_acc, q4, g4, nb, x4, r_b, r_acc, s_b, s_acc)
 
     # ---------------------------------------------------------------- loads
     if load == L.LOAD_ORIFICE:
         area, _ = profile_at(pt, pv, t, L.C_ORIF)
-        qo, go, _ = lw.orifice(area, pa - pb, rho, cd, dpl)  # 002 eq. 17 (load orifice)
-        _flow(dy, jac, wj, na, nb, qo, go, -1, 0.0, r_a, r_b)
+        qo, go, _ = _orifice(area, pa - pb, rho, cd, dpl)  # 002 eq. 17 (load orifice)
+        _flow(dy, jac, wj, na, nb, qo, go, -1, 0.0, r_a, r_b, s_a, s_b)
     act_a = 0.0
     act_b = 0.0
     vol_a = prm[L.V_LA]
@@ -506,8 +561,8 @@ def evaluate(
         hs = prm[L.ACT_HS]
         ks = prm[L.ACT_KS]
         eps_x = 1e-4 * hs
-        s1, ds1 = lw.smooth_pos(xr - hs, eps_x)
-        s2, ds2 = lw.smooth_pos(-xr - hs, eps_x)
+        s1, ds1 = _ramp(xr - hs, eps_x)
+        s2, ds2 = _ramp(-xr - hs, eps_x)
         vt = 1e-4  # Coulomb friction regularisation velocity (assumed) [m/s]
         th_v = math.tanh(vr / vt)
         m = prm[L.ACT_M]
@@ -589,12 +644,10 @@ def evaluate(
     r4 = prm[L.R4]
     ka, kb = _hs_coeff(th, hs_tab, n)
     f_hs = ka * (pa - pc) + kb * (pb - pc)
-    kfa = prm[L.KHS_A]  # angle-averaged d F_hs / d p_A (Jacobian only)
-    kfb = prm[L.KHS_B]
     xb = y[i_xb]
     vb = y[i_vb]
     c_sq = barrel_squeeze_film_damping_n_s_m(mu, h, r1, r2, r3, r4)
-    fcont, dfcont = lw.smooth_pos(hmin - h, 0.05 * hmin)
+    fcont, dfcont = _ramp(hmin - h, 0.05 * hmin)
     mb = prm[L.M_BARREL]
     f_net = (
         f_hs
@@ -609,9 +662,11 @@ def evaluate(
     if wj:
         jac[i_xb, i_vb] = 1.0
         if not ports:
-            jac[i_vb, i_pa] += kfa / mb
-            jac[i_vb, i_pb] += kfb / mb
-        jac[i_vb, i_pc] -= (kfa + kfb) / mb
+            jac[i_vb, i_pa] += ka / mb
+            jac[i_vb, i_pb] += kb / mb
+        jac[i_vb, i_pc] -= (ka + kb) / mb
+        dka, dkb = _hs_coeff_slope(th, hs_tab, n)
+        jac[i_vb, L.TH] += (dka * (pa - pc) + dkb * (pb - pc)) / mb
         jac[i_vb, i_xb] = (
             -(prm[L.K_SPRING] + prm[L.K_FILM])
             - prm[L.K_CONTACT] * dfcont * dh
@@ -621,18 +676,41 @@ def evaluate(
 
     # ---------------------------------------------------------------- shaft torque and drive
     if need_tq:
-        rb4 = r4**4 - r3**4 + r2**4 - r1**4
         m_visc = barrel_viscous_moment_n_m(om, h, mu, r1, r2, r3, r4)  # 003 eq. 4, 4th powers
-        dtq_dom += math.pi * mu / (2.0 * h) * rb4
+        dtq_dom += barrel_viscous_moment_n_m(1.0, h, mu, r1, r2, r3, r4)  # linear in the speed
         # bearing friction, SKF model (003 eq. 1-2): loads from the piston forces on the flange
         f_axial = f_ax_sum * math.cos(prm[L.TILT])
         f_radial = math.sqrt(f_rx * f_rx + f_ry * f_ry + 1.0) * math.sin(prm[L.TILT])
-        m_bear = prm[L.BR_MULT] * (
-            _bearing(om, nu, prm[L.BR_NEAR] * f_radial, f_axial, prm)
-            + (prm[L.BR_N] - 1.0) * _bearing(om, nu, prm[L.BR_FAR] * f_radial, 0.0, prm)
-        )
-        m_bear = -m_bear  # torque the bearings apply on the shaft -> load torque the motor sees
+        m_bear = _bearings(om, nu, f_radial, f_axial, prm)  # as the motor sees it
         torque += m_visc + m_bear
+        if wj and drive == L.DRIVE_TORQUE:
+            # bearing torque through its speed and its loads (central differences of the SKF
+            # kernels; the loads follow the piston forces)
+            dw = 1e-4 * max(abs(om), 1.0)
+            dfr = 1e-4 * max(f_radial, 1.0)
+            dfa = 1e-4 * max(abs(f_axial), 1.0)
+            bw = (_bearings(om + dw, nu, f_radial, f_axial, prm)
+                  - _bearings(om - dw, nu, f_radial, f_axial, prm)) / (2.0 * dw)  # fmt: skip
+            br = (_bearings(om, nu, f_radial + dfr, f_axial, prm)
+                  - _bearings(om, nu, f_radial - dfr, f_axial, prm)) / (2.0 * dfr)  # fmt: skip
+            ba = (_bearings(om, nu, f_radial, f_axial + dfa, prm)
+                  - _bearings(om, nu, f_radial, f_axial - dfa, prm)) / (2.0 * dfa)  # fmt: skip
+            dtq_dom += bw
+            ct = math.cos(prm[L.TILT])
+            st = math.sin(prm[L.TILT])
+            fmag = math.sqrt(f_rx * f_rx + f_ry * f_ry + 1.0)
+            drx = 0.0
+            dry = 0.0
+            for i in range(n):
+                phi = th + step * i
+                ci = math.cos(phi)
+                si = math.sin(phi)
+                dt_dp = ba * kfs[i] * ct + br * st / fmag * (f_rx * ci + f_ry * si) * kfs[i]
+                jac[L.OM, L.P0 + i] -= dt_dp / prm[L.J_SHAFT]
+                jac[L.OM, i_pc] += dt_dp / prm[L.J_SHAFT]
+                drx -= fas[i] * si
+                dry += fas[i] * ci
+            jac[L.OM, L.TH] -= br * st / fmag * (f_rx * drx + f_ry * dry) / prm[L.J_SHAFT]
     else:
         m_visc = 0.0
     dy[L.TH] = om
@@ -681,6 +759,30 @@ def _hs_coeff(th: float, tab: np.ndarray, n: int) -> tuple[float, float]:
     return (
         w0 * tab[km, 0] + w1 * tab[k, 0] + w2 * tab[kp, 0] + w3 * tab[kpp, 0],
         w0 * tab[km, 1] + w1 * tab[k, 1] + w2 * tab[kp, 1] + w3 * tab[kpp, 1],
+    )
+
+
+@njit(cache=True, inline="always")
+def _hs_coeff_slope(th: float, tab: np.ndarray, n: int) -> tuple[float, float]:
+    """Shaft-angle derivative of :func:`_hs_coeff` (derivative of the same Catmull-Rom
+    interpolant). [m2/rad]"""
+    m = tab.shape[0] - 1
+    pitch = TWO_PI / n
+    x = (th / pitch - math.floor(th / pitch)) * m
+    k = min(int(x), m - 1)
+    f = x - k
+    km = (k - 1) % m
+    kp = k + 1
+    kpp = (k + 2) % m
+    f2 = f * f
+    w0 = -1.5 * f2 + 2.0 * f - 0.5
+    w1 = 4.5 * f2 - 5.0 * f
+    w2 = -4.5 * f2 + 4.0 * f + 0.5
+    w3 = 1.5 * f2 - f
+    sc = m / pitch
+    return (
+        sc * (w0 * tab[km, 0] + w1 * tab[k, 0] + w2 * tab[kp, 0] + w3 * tab[kpp, 0]),
+        sc * (w0 * tab[km, 1] + w1 * tab[k, 1] + w2 * tab[kp, 1] + w3 * tab[kpp, 1]),
     )
 
 
@@ -734,7 +836,7 @@ def _check(
     (central difference of the opening). [m3/s], [m3/(s Pa)], [m3/(s Pa)]"""
     w = 0.25 * (full - crack)
     a = check_valve_area_m2(check_valve_opening(dp, crack, full, w), area, leak)
-    q, dq, dqa = lw.orifice(a, dp, rho, cd, dpl)
+    q, dq, dqa = _orifice(a, dp, rho, cd, dpl)
     d = 1e-3 * (full - crack)
     up = check_valve_area_m2(check_valve_opening(dp + d, crack, full, w), area, leak)
     dn = check_valve_area_m2(check_valve_opening(dp - d, crack, full, w), area, leak)
@@ -757,7 +859,7 @@ def _relief(
     [m3/(s Pa)], [m3/(s Pa)]"""
     w = 0.25 * (full - setting)
     a = area * relief_valve_opening(p, 0.0, setting, full, w)
-    q, dq, dqa = lw.orifice(a, p - p_out, rho, cd, dpl)
+    q, dq, dqa = _orifice(a, p - p_out, rho, cd, dpl)
     d = 1e-3 * (full - setting)
     up = area * relief_valve_opening(p + d, 0.0, setting, full, w)
     dn = area * relief_valve_opening(p - d, 0.0, setting, full, w)
@@ -770,6 +872,26 @@ def _rho_ratio(p: float, k0t: float, prm: np.ndarray) -> float:
     ``physics.fluid.liquid_density_ratio``; ``k0t`` from ``bulk_modulus_at_temperature_pa``. [-]"""
     r: float = liquid_density_ratio(p, prm[L.P_ATM], k0t, prm[L.BETA_PC])
     return r
+
+
+@njit(cache=True, inline="always")
+def _ramp(x: float, eps: float) -> tuple[float, float]:
+    """``physics._smooth.smooth_positive`` and its slope. [unit of x], [-]"""
+    v: float = smooth_positive(x, eps)
+    d: float = smooth_positive_slope(x, eps)
+    return v, d
+
+
+@njit(cache=True, inline="always")
+def _orifice(
+    area: float, dp: float, rho: float, cd: float, dpl: float
+) -> tuple[float, float, float]:
+    """Orifice flow (``physics.orifices``, ``002`` eq. 17 regularised) with its slopes
+    ``dq/d dp`` and ``dq/d area`` (the law is linear in the area). [m3/s], [m3/(s Pa)], [m/s]"""
+    q: float = orifice_flow_m3_s(area, dp, rho, cd, dpl)
+    g: float = orifice_flow_slope_m3_s_pa(area, dp, rho, cd, dpl)
+    qa: float = orifice_flow_m3_s(1.0, dp, rho, cd, dpl)
+    return q, g, qa
 
 
 @njit(cache=True, inline="always")
@@ -796,6 +918,32 @@ def _beta(p: float, k0t: float, prm: np.ndarray) -> float:
     kl = tangent_bulk_modulus_pa(p, k0t, prm[L.BETA_PC])
     b: float = effective_bulk_modulus_pa(p, kl, prm[L.AIR_X], prm[L.P_ATM], prm[L.AIR_N])
     return b
+
+
+@njit(cache=True)
+def _bearings(om: float, nu: float, f_radial: float, f_axial: float, prm: np.ndarray) -> float:
+    """Friction torque of all shaft bearings on the shaft (the near one takes the axial load),
+    as the motor sees it (positive opposes positive speed). [N m]"""
+    m: float = prm[L.BR_MULT] * (
+        _bearing(om, nu, prm[L.BR_NEAR] * f_radial, f_axial, prm)
+        + (prm[L.BR_N] - 1.0) * _bearing(om, nu, prm[L.BR_FAR] * f_radial, 0.0, prm)
+    )
+    return -m
+
+
+@njit(cache=True, inline="always")
+def _ecc_slope(om: float, ecc0: float, prm: np.ndarray, f_ref: float) -> float:
+    """d eccentricity / d speed of ``physics.gaps.piston_eccentricity_ratio`` (central
+    difference). [s/rad]"""
+    d = 1e-4 * max(abs(om), 1.0)
+    up = piston_eccentricity_ratio(
+        om + d, prm[L.M_PISTON], prm[L.PITCH_R], ecc0, prm[L.ECC_MAX], f_ref
+    )
+    dn = piston_eccentricity_ratio(
+        om - d, prm[L.M_PISTON], prm[L.PITCH_R], ecc0, prm[L.ECC_MAX], f_ref
+    )
+    r: float = (up - dn) / (2.0 * d)
+    return r
 
 
 @njit(cache=True)

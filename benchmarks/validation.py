@@ -18,10 +18,11 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-import pumpfdi  # noqa: E402
-from pumpfdi.physics.kinematics import flow_ripple, theoretical_flow_m3_s  # noqa: E402
-from pumpfdi.signatures.indicators import indicators  # noqa: E402
-from tests.prototype._common import _fig7_run, fig7_orders  # noqa: E402
+from tests.prototype._common import _fig7_run, fig7_orders
+
+import pumpfdi
+from pumpfdi.physics.kinematics import flow_ripple, theoretical_flow_m3_s
+from pumpfdi.signatures.indicators import indicators
 
 RPM = math.pi / 30.0
 

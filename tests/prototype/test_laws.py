@@ -47,7 +47,10 @@ def test_bulk_modulus_and_density_match_physics(pump, p, air):
 
 @pytest.mark.parametrize("load", [L.LOAD_PORTS, L.LOAD_ORIFICE, L.LOAD_ACTUATOR])
 @pytest.mark.parametrize("drive", [L.DRIVE_SPEED, L.DRIVE_TORQUE])
-def test_jacobian_matches_finite_differences(pump, load, drive):
+@pytest.mark.parametrize("p_b", [50e5, 49.4e5], ids=["valves-closed", "check-b-opening"])
+def test_jacobian_matches_finite_differences(pump, load, drive, p_b):
+    # p_b = 49.4 bar: the accumulator (50 bar) is 0.6 bar above line B, inside the re-feeding
+    # check valve's 0.3-1 bar opening band (eha-mbd7), so its opening law and slope are live
     m = build_arrays(pump)
     n = m.n_pistons
     ns = L.n_states(n)
@@ -61,7 +64,7 @@ def test_jacobian_matches_finite_differences(pump, load, drive):
     i_pa, i_pb, i_pc, i_acc, i_xb, i_vb, i_xr, i_vr = L.offsets(n)
     y[L.TH], y[L.OM] = 0.37, 900.0
     y[L.P0 : L.P0 + n] = 100e5 + 30e5 * rng.standard_normal(n)
-    y[[i_pa, i_pb, i_pc, i_acc]] = [153e5, 50e5, 50.2e5, 50e5]
+    y[[i_pa, i_pb, i_pc, i_acc]] = [153e5, p_b, 50.2e5, 50e5]
     y[[i_xb, i_vb, i_xr, i_vr]] = [0.1e-6, 1e-4, 0.01, 0.05]
     f0, jac, out = np.zeros(ns), np.zeros((ns, ns)), np.zeros(L.N_OUT)
     evaluate(0.0, y, m.prm, m.clearance_m, m.eccentricity, pt, pv, load, drive, f0, jac, out,

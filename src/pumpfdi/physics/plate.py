@@ -55,7 +55,23 @@ NODE_B: Final = -2
 
 
 def max_bridges(n_pistons: int) -> int:
-    """Size of the bridge arrays :func:`plate_land_layout` needs for ``n`` pistons. [-]"""
+    """Size of the bridge arrays :func:`plate_land_layout` needs.
+
+    Parameters
+    ----------
+    n_pistons : int
+        Number of pistons. [-]
+
+    Returns
+    -------
+    int
+        ``n + 2``: at most one bridge per port plus one per dead zone. [-]
+
+    Examples
+    --------
+    >>> max_bridges(7)
+    9
+    """
     return n_pistons + 2
 
 

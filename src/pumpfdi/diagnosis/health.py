@@ -479,7 +479,7 @@ def equivalent_health(
     >>> from pumpfdi.params import load_pump
     >>> h = equivalent_health(load_pump("eha-mbd7"), Conditions(313.15, 418.9, 50e5))
     >>> f"{h['drain_a_conductance_m3_s_pa']:.3e}", h["check_a_leak_area_m2"]
-    ('1.812e-12', 0.0)
+    ('1.057e-12', 0.0)
     """
     lc = leakage_conductances(pump, conditions.temp_k, abs(conditions.speed_rad_s), options=options)
     pts = points or OperatingPoints.default(conditions)

@@ -151,7 +151,7 @@ def leakage_conductances(
     --------
     >>> from pumpfdi.params import load_pump
     >>> g = leakage_conductances(load_pump("eha-mbd7"), 313.15)
-    >>> len(g.piston_gap_m3_s_pa), g.port_drain_m3_s_pa("a") > g.port_case_land_m3_s_pa
+    >>> len(g.piston_gap_m3_s_pa), bool(g.port_drain_m3_s_pa("a") > g.port_case_land_m3_s_pa)
     (7, True)
     """
     arrays = build_arrays(pump, options)

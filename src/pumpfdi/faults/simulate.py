@@ -10,7 +10,7 @@ sensor is also noisy). Written once, here.
 
 from __future__ import annotations
 
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from typing import TYPE_CHECKING, Any
 
 from pumpfdi.errors import ConfigError
@@ -86,6 +86,7 @@ def simulate_faulted(
     faults: Sequence[FaultArg] = (),
     *,
     fault_specs: Mapping[str, FaultSpec] | None = None,
+    after_simulate: Callable[[Run, ParameterSet], Run] | None = None,
     **simulate_kwargs: Any,
 ) -> Run:
     """Simulate a pump with faults: drift, :func:`pumpfdi.simulate`, sensor faults.
@@ -100,6 +101,10 @@ def simulate_faulted(
         :class:`FaultInstance`, ``"ID=SEVERITY"`` strings or ``(id or FaultSpec, severity)``.
     fault_specs : mapping or None
         Fault specs to resolve ids against (default: the shipped ``faults/`` folder).
+    after_simulate : callable or None
+        ``(run, drifted_pump) -> run`` applied before the sensor faults, e.g. a higher layer's
+        vibration model (``pumpfdi.vibro.add_vibration``), so that sensor faults act on
+        everything that is measured.
     **simulate_kwargs
         Passed to :func:`pumpfdi.prototype.simulate` (not ``faults``).
 
@@ -126,4 +131,6 @@ def simulate_faulted(
     drifted = apply_faults(nominal, instances)
     run = simulate(drifted, profile, faults=fault_records(instances), **simulate_kwargs)
     run.meta["faulted_params_hash"] = drifted.params_hash
+    if after_simulate is not None:
+        run = after_simulate(run, drifted)
     return apply_sensor_faults(run, instances)

@@ -17,7 +17,7 @@ recorded, and the rest go on.
 from __future__ import annotations
 
 import time
-from collections.abc import Iterator, Sequence
+from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -119,6 +119,7 @@ def simulate_case(design: dict[str, Any], case: dict[str, Any]) -> tuple[dict[st
         seed=int(case["seed"]),
         sensors=str(design["sensors"]),
         solver=SolverSettings(rtol=float(design["rtol"])),
+        after_simulate=_vibration(int(case["seed"])) if design.get("vibration") else None,
         **kwargs,
     )
     table = indicators(
@@ -130,6 +131,17 @@ def simulate_case(design: dict[str, Any], case: dict[str, Any]) -> tuple[dict[st
     values = {k: v for k, v in row.items() if k not in ("segment", "t0_s", "t1_s")}
     values["faulted_params_hash"] = run.meta["faulted_params_hash"]
     return values, run
+
+
+def _vibration(seed: int) -> Callable[[Any, Any], Any]:
+    """The vibration model applied to a faulted run (before its sensor faults)."""
+
+    def add(run: Any, pset: Any) -> Any:
+        from pumpfdi.vibro import add_vibration
+
+        return add_vibration(run, pset, seed=seed + 1)
+
+    return add
 
 
 def run_batch(batch: Batch) -> list[CaseResult]:

@@ -14,22 +14,9 @@ from pumpfdi.physics.fluid import (
     fluid_properties,
     liquid_bulk_modulus_pa,
 )
-from pumpfdi.physics.orifices import orifice_flow_m3_s
-from pumpfdi.prototype import _laws
 from pumpfdi.prototype import layout as L
 from pumpfdi.prototype.model import build_arrays
 from pumpfdi.prototype.rhs import _beta, _rho_ratio, evaluate, hydrostatic_table
-
-
-@pytest.mark.parametrize("dp", [-3e7, -1e3, 0.0, 50.0, 2e5, 4e7])
-def test_orifice_law_matches_physics_kernel(dp):
-    q, dq, dqa = _laws.orifice(2e-5, dp, 850.0, 0.7, 1e3)
-    assert q == pytest.approx(float(orifice_flow_m3_s(2e-5, dp, 850.0, 0.7, 1e3)), rel=1e-12)
-    h = 1e-3 * max(abs(dp), 1e3)  # central difference, truncation ~ (h/dp)^2
-    fd = (_laws.orifice(2e-5, dp + h, 850.0, 0.7, 1e3)[0]
-          - _laws.orifice(2e-5, dp - h, 850.0, 0.7, 1e3)[0]) / (2 * h)  # fmt: skip
-    assert dq == pytest.approx(fd, rel=1e-5)
-    assert dqa * 2e-5 == pytest.approx(q, rel=1e-12, abs=1e-30)  # linear in area
 
 
 @pytest.mark.parametrize("p", [2e3, 1e5, 5e6, 3.5e7])
@@ -60,7 +47,10 @@ def test_bulk_modulus_and_density_match_physics(pump, p, air):
 
 @pytest.mark.parametrize("load", [L.LOAD_PORTS, L.LOAD_ORIFICE, L.LOAD_ACTUATOR])
 @pytest.mark.parametrize("drive", [L.DRIVE_SPEED, L.DRIVE_TORQUE])
-def test_jacobian_matches_finite_differences(pump, load, drive):
+@pytest.mark.parametrize("p_b", [50e5, 49.4e5], ids=["valves-closed", "check-b-opening"])
+def test_jacobian_matches_finite_differences(pump, load, drive, p_b):
+    # p_b = 49.4 bar: the accumulator (50 bar) is 0.6 bar above line B, inside the re-feeding
+    # check valve's 0.3-1 bar opening band (eha-mbd7), so its opening law and slope are live
     m = build_arrays(pump)
     n = m.n_pistons
     ns = L.n_states(n)
@@ -74,7 +64,7 @@ def test_jacobian_matches_finite_differences(pump, load, drive):
     i_pa, i_pb, i_pc, i_acc, i_xb, i_vb, i_xr, i_vr = L.offsets(n)
     y[L.TH], y[L.OM] = 0.37, 900.0
     y[L.P0 : L.P0 + n] = 100e5 + 30e5 * rng.standard_normal(n)
-    y[[i_pa, i_pb, i_pc, i_acc]] = [153e5, 50e5, 50.2e5, 50e5]
+    y[[i_pa, i_pb, i_pc, i_acc]] = [153e5, p_b, 50.2e5, 50e5]
     y[[i_xb, i_vb, i_xr, i_vr]] = [0.1e-6, 1e-4, 0.01, 0.05]
     f0, jac, out = np.zeros(ns), np.zeros((ns, ns)), np.zeros(L.N_OUT)
     evaluate(0.0, y, m.prm, m.clearance_m, m.eccentricity, pt, pv, load, drive, f0, jac, out,
@@ -91,12 +81,20 @@ def test_jacobian_matches_finite_differences(pump, load, drive):
             evaluate(0.0, yy, m.prm, m.clearance_m, m.eccentricity, pt, pv, load, drive, f,
                      np.zeros((ns, ns)), out, False, hs)  # fmt: skip
         fd[:, j] = (f1 - f2) / (2 * h)
-    # Entries the W-method may approximate (documented in rhs.py): capacitance derivatives
-    # (d/dp of bulk modulus and accumulator gas volume, d/dtheta of the chamber volume),
-    # density-ratio factors (~1e-2 relative) and the angle dependence of friction. So the
-    # check is on the flow/force entries: each within 5 % of the row's largest entry.
-    cols = [j for j in range(ns) if j != L.TH]
+    # Every entry, every column (issue 10 item 5): the analytic Jacobian of the assembled model
+    # against central differences, each column weighted by a typical excursion of its state
+    # (10 MPa, 1 rad, 1000 rad/s, 1 um, 1 cm/s, 1 cm, 0.1 m/s) so that the entries of a row
+    # are comparable. Tolerance: 1e-3 of the row's largest weighted entry (central-difference
+    # truncation ~1e-6; the one approximation left is the density-ratio derivative of booked
+    # flows, p / K ~ 1e-2 of q / (g dp), below 1e-3).
+    names = L.state_names(n)
+    w = np.full(ns, 1e7)
+    w[[L.TH, L.OM, i_xb, i_vb, i_xr, i_vr]] = [1.0, 1e3, 1e-6, 1e-2, 1e-2, 1e-1]
+    bad = []
     for i in range(ns):
-        row = np.max(np.abs(fd[i, cols])) + 1e-300
-        err = np.max(np.abs(jac[i, cols] - fd[i, cols])) / row
-        assert err < 0.05, (i, err)
+        row = np.max(np.abs(fd[i] * w)) + 1e-300
+        for j in range(ns):
+            err = abs(jac[i, j] - fd[i, j]) * w[j] / row
+            if err > 1e-3:
+                bad.append(f"d {names[i]} / d {names[j]}: {jac[i, j]:.6g} vs fd {fd[i, j]:.6g}")
+    assert not bad, "\n".join(bad)

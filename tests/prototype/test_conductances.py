@@ -99,7 +99,7 @@ def test_port_paths_match_rhs(pump, theta):
     # chambers at A's pressure (no slot flow from A, no bridge to a chamber): A loses its land
     # flow to the case and the direct bridge flow to B
     out = _outputs(pump, np.full(n, P_CASE + DP), P_CASE + DP, P_CASE, theta)
-    want = g.port_case_land_m3_s_pa + g.port_port_land_m3_s_pa
+    want = g.port_case_land_m3_s_pa + g.port_port_direct_m3_s_pa
     assert -out[L.O_QA] / DP == pytest.approx(want, rel=1e-5)
 
 

@@ -33,7 +33,7 @@ def test_mass_balance(fig7_run, pump):
     g = p16.geometry
     fl = fluid_properties(p16.fluid.name)
     c = leakage_conductances(p16, 313.15)
-    q_ab = c.port_port_land_m3_s_pa * (pa - pb)
+    q_ab = c.port_port_direct_m3_s_pa * (pa - pb)
     # ... and the pre-compression of each chamber arriving at A with its largest volume
     # (V0 + 2 S a) filled at p_B: it takes back V_max (p_A - p_B) / K from port A (000 eq. 3).
     k = float(liquid_bulk_modulus_pa(0.5 * (pa + pb), 313.15, fl.bulk_modulus_ref_pa,

@@ -357,9 +357,9 @@ def chamber_calibration(
     >>> from pumpfdi.params import load_pump
     >>> cal = chamber_calibration(load_pump("eha-mbd7"), speed_rad_s=418.9, dp_pa=98.5e5,
     ...                           temp_k=313.15, charge_pa=50e5)
-    >>> # prototype, ports load, 4000 rpm, 98.5 bar: 0.0195 (forward), 0.0118 N m (reverse)
+    >>> # prototype, ports load, 4000 rpm, 98.5 bar: 0.021 (forward), 0.012 N m (reverse)
     >>> [round(float(t), 3) for t in cal.torque_n_m[:, 4, 1]]
-    [0.02, 0.012]
+    [0.021, 0.012]
     """
     # the map is smooth in its reference point: round it so repeated runs at about the same
     # conditions (a fleet's pre-flight checks) share one computation

@@ -48,8 +48,12 @@ class LeakageConductances:
         Radial land of port A's slot region, A -> case (at ``theta_rad`` or the revolution
         mean; ``port_b_case_land_m3_s_pa`` for B). [m3/(s Pa)]
     port_port_land_m3_s_pa : float
-        Direct A <-> B bridges (a dead zone with no barrel port in it), circumferential;
-        at ``theta_rad`` or the revolution mean. [m3/(s Pa)]
+        Cross-port conductance A <-> B of the plate: the direct bridges (a dead zone with no
+        barrel port in it) plus, for each chamber sealed in a dead zone, its two bridges in
+        series (A -> chamber -> B, the quasi-static path); at ``theta_rad`` or the revolution
+        mean. The simulated net transfer is smaller: a sealed chamber's pressure follows its
+        compression rather than the bridges (``port_port_direct_m3_s_pa`` is the direct part).
+        [m3/(s Pa)]
     port_a_fraction : tuple of float
         Fraction of a revolution during which each chamber is open to port A (its kidney-slot
         area is positive). [-]
@@ -66,6 +70,8 @@ class LeakageConductances:
         zone (at ``theta_rad`` or the revolution mean). [m3/(s Pa)]
     theta_rad : float or None
         Shaft angle of the values, ``None`` for revolution means. [rad]
+    port_port_direct_m3_s_pa : float
+        The direct A <-> B bridges alone. [m3/(s Pa)]
     """
 
     piston_gap_m3_s_pa: tuple[float, ...]
@@ -79,6 +85,7 @@ class LeakageConductances:
     port_b_case_land_m3_s_pa: float = 0.0
     chamber_port_bridge_m3_s_pa: tuple[tuple[float, float], ...] = ()
     theta_rad: float | None = None
+    port_port_direct_m3_s_pa: float = 0.0
 
     def port_drain_m3_s_pa(self, port: str) -> float:
         """Revolution-mean conductance from one power port to the case. [m3/(s Pa)]
@@ -192,7 +199,7 @@ def leakage_conductances(
     g_c = prm[L.SF_BR] * land
     ch_land = np.zeros(n)
     bridge = np.zeros((n, 2))
-    ga = gb = gab = 0.0
+    ga = gb = gab = gser = 0.0
     arc = np.empty(n)
     bl = np.empty(max_bridges(n), dtype=np.int64)
     br = np.empty(max_bridges(n), dtype=np.int64)
@@ -203,6 +210,7 @@ def leakage_conductances(
         ch_land += g_rad * arc
         ga += g_rad * arc_a
         gb += g_rad * arc_b
+        now = np.zeros((n, 2))
         for j in range(m):
             g = g_c / (bw[j] + prm[L.BR_MIN])
             left, right = int(bl[j]), int(br[j])
@@ -210,13 +218,16 @@ def leakage_conductances(
                 gab += g
             for a_node, b_node in ((left, right), (right, left)):
                 if a_node >= 0 and b_node in (NODE_A, NODE_B):
-                    bridge[a_node, 0 if b_node == NODE_A else 1] += g
+                    now[a_node, 0 if b_node == NODE_A else 1] += g
+        bridge += now
+        both = (now[:, 0] > 0.0) & (now[:, 1] > 0.0)
+        gser += float(np.sum(now[both, 0] * now[both, 1] / (now[both, 0] + now[both, 1])))
     k = float(angles.size)
     return LeakageConductances(
         piston_gap_m3_s_pa=tuple(float(g) for g in gaps),
         chamber_land_m3_s_pa=tuple(float(x / k) for x in ch_land),
         port_case_land_m3_s_pa=ga / k,
-        port_port_land_m3_s_pa=gab / k,
+        port_port_land_m3_s_pa=(gab + gser) / k,
         port_a_fraction=tuple(frac_a),
         port_b_fraction=tuple(frac_b),
         viscosity_pa_s=mu,
@@ -224,6 +235,7 @@ def leakage_conductances(
         port_b_case_land_m3_s_pa=gb / k,
         chamber_port_bridge_m3_s_pa=tuple((float(a / k), float(b / k)) for a, b in bridge),
         theta_rad=None if theta_rad is None else float(theta_rad),
+        port_port_direct_m3_s_pa=gab / k,
     )
 
 

@@ -66,12 +66,6 @@ def test_couette_grows_linearly_with_clearance_not_with_the_film(pump: Parameter
     assert base == pytest.approx(7 * g.piston_radius_m * 12e-6 * g.stroke_amplitude_m, rel=2e-3)
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="since the plate lands are derived from the plate geometry (issue 10), A <-> B leaks "
-    "only through chamber bridges, so the direct port_port_land is 0; the cross-port equivalent "
-    "must come from reducing the per-angle leakage network (pending, diagnosis)",
-)
 def test_conductances_scale_with_inverse_viscosity(pump: ParameterSet) -> None:
     hot = hp.Conditions(353.15, COND.speed_rad_s, COND.charge_pa)
     fl = fluid_of(pump)

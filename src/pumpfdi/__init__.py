@@ -31,6 +31,7 @@ _LAZY: dict[str, str] = {
     "load_faults": "pumpfdi.faults",
     "build_library": "pumpfdi.signatures.build",
     "open_library": "pumpfdi.signatures.library",
+    "calibrate": "pumpfdi.calibration",
 }
 
 __all__ = [

@@ -19,7 +19,7 @@ from pumpfdi._version import __version__
 from pumpfdi.errors import PumpfdiError
 
 #: Subcommand modules, in the order ``--help`` lists them.
-COMMANDS: tuple[str, ...] = ("params", "replay", "convert", "simulate", "signatures")
+COMMANDS: tuple[str, ...] = ("params", "replay", "convert", "simulate", "signatures", "calibrate")
 
 
 def _command_modules() -> list[ModuleType]:

@@ -19,13 +19,15 @@ import pytest
 NB_DIR = Path(__file__).resolve().parents[1] / "notebooks"
 NOTEBOOKS = sorted(NB_DIR.glob("*.ipynb"))
 # the four walkthroughs the project ships (DESIGN.md: "notebooks/ executed walkthroughs")
-EXPECTED = ("01_physics", "02_virtual_prototype", "03_replay", "04_signatures")
+EXPECTED = (
+    "01_physics", "02_virtual_prototype", "03_replay", "04_signatures", "05_calibration",
+)  # fmt: skip
 SEEDS = ("000_d20ade2252bb5709.txt", "001_5fed4d758220a839.txt", "002_32ae803d20fa2a0a.txt",
          "003_d91e7a90c08e2f43.txt")  # fmt: skip
 # modules a notebook may import besides pumpfdi: the standard library pieces used and the
 # project's own dependencies (pyproject.toml) plus IPython (the kernel's display helpers)
 ALLOWED_TOP = {
-    "dataclasses", "math", "os", "pathlib", "subprocess", "sys", "tempfile",
+    "dataclasses", "math", "os", "pathlib", "subprocess", "sys", "tempfile", "time",
     "numpy", "pandas", "matplotlib", "cantools", "IPython",
 }  # fmt: skip
 MAX_BYTES = 1_000_000  # notebooks/README.md: each stored notebook under ~1 MB

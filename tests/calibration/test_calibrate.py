@@ -128,7 +128,11 @@ def test_calibrated_parameter_file_and_report(calibration, tmp_path: Path) -> No
     out = write_parameter_file(pset, tmp_path / "my-pump.toml")
     loaded = pumpfdi.load_pump(out)
     assert loaded.id == "my-pump"
-    assert loaded.params_hash == result.calibrated.params_hash  # the fitted values, written
+    # the file holds the fitted values (12 significant digits, params.to_toml) and reads back
+    # as exactly the set calibrated_set returned
+    assert loaded.params_hash == pset.params_hash
+    fitted = result.calibrated.leakage.plate_film_m
+    assert loaded.leakage.plate_film_m == pytest.approx(fitted, rel=1e-11)
     prov = loaded.provenance["leakage.plate_film_m"]
     assert prov.startswith("calibrated from mini.parquet, 2026-12-17, residual rms ")
     assert "leakage.plate_film_um = 13." in prov
@@ -228,3 +232,40 @@ def test_cli_data_without_a_needed_channel_is_one_line(
     assert code == 1
     assert err.startswith("pumpfdi: error: no_torque.parquet: no channel torque_shaft_nm")
     assert "\n" not in err
+
+
+def test_cli_reads_a_log_through_a_channel_map(
+    mini_data: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    # the command layer replays logs (pumpfdi.read_log) and passes Runs in: the mini test as an
+    # MCAP log (pumpfdi convert), read back with the shipped pumpfdi-mcap-run map; a problem
+    # with one non-influential parameter keeps it short (2 x 6 simulations, nothing fitted)
+    from pumpfdi.replay import write_log
+
+    log = tmp_path / "bench.mcap"
+    write_log(read(mini_data), log)
+    problem = tmp_path / "p.toml"
+    problem.write_text(
+        """
+[problem]
+id = "relief-only"
+pump = "eha-mbd7"
+[[parameters]]
+path = "circuit.relief_setting_bar"
+lower = 360.0
+upper = 400.0
+[targets.steady]
+min_points = 4
+[targets.steady.drain_flow]
+[targets.decay]
+""",
+        encoding="utf-8",
+    )
+    out = tmp_path / "o.toml"
+    argv = ["calibrate", "--data", str(log), "--map", "pumpfdi-mcap-run", "--problem",
+            str(problem), "--out", str(out), "--workers", "1"]  # fmt: skip
+    assert main(argv) == 0, capsys.readouterr().err
+    text = capsys.readouterr()
+    assert "4 steady points, 1 decay" in text.err
+    assert "too little influence" in text.out
+    assert pumpfdi.load_pump(out).circuit.relief_setting_pa == NOMINAL.circuit.relief_setting_pa

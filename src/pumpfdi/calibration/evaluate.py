@@ -16,7 +16,10 @@ default ``rtol = 1e-4`` gives mean delivered flows wrong by 20-80 %. Steady poin
 simulated with ``rtol = 1e-8 (rpm / 1000)^2`` within ``[1e-8, 1e-6]`` (converged to 3e-4 of
 the delivered flow from 1000 to 11000 rpm and 50-300 bar, checked against a 10x tighter rtol);
 drain flow and torque converge at any rtol. Transients compare pressures and torque, which are
-states or functions of states, at ``solver.transient_rtol`` (1e-5 by default).
+states or functions of states, at ``solver.transient_rtol`` (1e-6 by default: the finite-
+difference Jacobian needs outputs smooth in the parameters; measured on the acceptance
+reversal, a 0.5 % change of the air fraction moved the torque block means by 0.29 sigma at
+rtol 1e-5, 0.008 at 1e-6 and 0.001 at 1e-7, against a true effect of about 0.001).
 """
 
 from __future__ import annotations

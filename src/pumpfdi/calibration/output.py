@@ -61,7 +61,8 @@ def calibrated_set(
     Returns
     -------
     ParameterSet
-        Validated; its ``params_hash`` equals the fitted set's.
+        Validated; the fitted values rounded as its file holds them (12 significant digits),
+        so the file reads back with the same ``params_hash``.
     """
     if not re.match(r"^[a-z0-9][a-z0-9.-]*$", new_id):
         raise ConfigError(f"--id {new_id!r}: use lower-case letters, digits, '.' and '-'")
@@ -84,6 +85,10 @@ def calibrated_set(
     dump["meta"]["description"] = (
         f"{base.meta.description} Calibrated by pumpfdi calibrate from {names} ({date})."
     )
+    for est in result.parameters:  # the values as the file will hold them (12 digits)
+        if est.identifiable:
+            group, key = _si_path(est.label).split(".")
+            dump[group][key] = _as_written(dump[group][key], key)
     prov = dict(dump["provenance"])
     level = f"{result.confidence:.0%}"
     for est in result.parameters:
@@ -99,6 +104,21 @@ def calibrated_set(
     dump["provenance"] = prov
     out = ParameterSet.model_validate(dump)
     return out
+
+
+def _as_written(value: Any, key: str) -> Any:
+    """``value`` rounded as :func:`pumpfdi.params.to_toml` writes it and the loader reads it
+    back (12 significant digits in the field's display unit), so the set and its file have the
+    same ``params_hash``."""
+    from pumpfdi.params import display_unit
+    from pumpfdi.units import from_si, to_si
+
+    if isinstance(value, tuple):
+        return tuple(_as_written(v, key) for v in value)
+    unit = display_unit(key)
+    shown = float(from_si(value, unit)) if unit else float(value)
+    text = float(f"{shown:.12g}")
+    return float(to_si(text, unit)) if unit else text
 
 
 def _si_path(label: str) -> str:

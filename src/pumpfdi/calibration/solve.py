@@ -350,13 +350,18 @@ def _fitted_set(ev: _Evaluator, x: FloatArray, fit: list[int]) -> ParameterSet:
 
 
 def _jacobian(
-    ev: _Evaluator, x: FloatArray, cols: list[int], lb: FloatArray, ub: FloatArray, step: float
+    ev: _Evaluator,
+    x: FloatArray,
+    cols: list[int],
+    lb: FloatArray,
+    ub: FloatArray,
+    step: FloatArray,
 ) -> tuple[FloatArray, FloatArray]:
     """Whitened residuals at ``x`` and their forward-difference Jacobian in columns ``cols``."""
     xs = [x.copy()]
     steps = []
     for j in cols:
-        h = step if x[j] + step <= ub[j] else -step
+        h = float(step[j]) if x[j] + step[j] <= ub[j] else -float(step[j])
         xj = x.copy()
         xj[j] += h
         xs.append(xj)
@@ -377,7 +382,7 @@ def _fit(
     cols: list[int],
     lb: FloatArray,
     ub: FloatArray,
-    step: float,
+    step: FloatArray,
     problem: Problem,
 ) -> tuple[FloatArray, int, int, str]:
     """One ``least_squares`` run over parameters ``cols`` (the others fixed at ``x``)."""
@@ -504,7 +509,10 @@ def _run(
     z = float(stats.norm.ppf(0.5 + conf / 2.0))
     allowed = problem.identifiability.max_interval_fraction * spans / (2.0 * z)
     labels = [p.label for p in free]
-    step = problem.solver.fd_step
+    # forward-difference steps: a fraction of each parameter's bounds, so that the change of
+    # the simulated targets stands well above the integrator's step-to-step noise (measured:
+    # 0.5 % of a value can be below it for a parameter of little influence)
+    step = problem.solver.fd_step * spans
 
     ev.bar.set_postfix_str("Jacobian at start")
     r_start, j_start = _jacobian(ev, x0, list(range(n)), lb, ub, step)

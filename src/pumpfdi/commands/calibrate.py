@@ -11,6 +11,7 @@ calibration started again with the same command resumes from its last evaluated 
 from __future__ import annotations
 
 import argparse
+import math
 import re
 import shlex
 import sys
@@ -25,6 +26,16 @@ def _int(text: str) -> int:
         return int(text)
     except ValueError:
         raise argparse.ArgumentTypeError(f"{text!r} is not an integer") from None
+
+
+def _positive(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
+    if not (math.isfinite(value) and value > 0.0):
+        raise argparse.ArgumentTypeError(f"{text!r} must be a positive number")
+    return value
 
 
 def add_parser(sub: Any) -> None:
@@ -46,7 +57,7 @@ def add_parser(sub: Any) -> None:
     )
     p.add_argument("--map", help="channel map (TOML or shipped id) to read logs with")
     p.add_argument("--dbc", help="CAN database for the logs (default: the map's)")
-    p.add_argument("--rate-hz", type=float, help="resampling rate of the logs [Hz]")
+    p.add_argument("--rate-hz", type=_positive, help="resampling rate of the logs [Hz]")
     p.add_argument(
         "--problem",
         required=True,

@@ -14,8 +14,10 @@ Usage (from the project root)::
 4. The calibration from the nominal set on ``--workers`` processes, no persisted evaluations.
 
 Prints the wall time, the simulations run, ``wall / t_eval`` (the calibration's cost in serial
-evaluations of the target set), the parallel efficiency ``simulations x t_sim / (wall x
-workers)`` with ``t_sim = t_eval / cases``, and the estimates against the hidden values.
+evaluations of the target set, in the same process), the parallel efficiency ``simulations x
+t_sim / (wall x workers)`` with ``t_sim = t_eval / cases``, the CPU time of the calibration
+(process and pool workers: on a machine shared with other jobs the wall time measures the load,
+the CPU time the work) and the estimates against the hidden values.
 """
 
 from __future__ import annotations
@@ -44,6 +46,15 @@ TRUTH = {  # the same in the units of the problem's labels
     "circuit.check_cracking_dp_bar": 0.3,
     "leakage.piston_eccentricity_ratio": 0.2,
 }
+
+
+def _cpu_s() -> float:
+    """User + system CPU time of this process and its finished children. [s]"""
+    import resource
+
+    own = resource.getrusage(resource.RUSAGE_SELF)
+    kids = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return own.ru_utime + own.ru_stime + kids.ru_utime + kids.ru_stime
 
 
 def main() -> None:
@@ -83,8 +94,10 @@ def main() -> None:
         simulate_case((nominal, case))
     t_eval = time.perf_counter() - t0
     t0 = time.perf_counter()
+    cpu0 = _cpu_s()
     result = calibrate(nominal, problem, targets, source=source, workers=args.workers)
     wall = time.perf_counter() - t0
+    cpu = _cpu_s() - cpu0
     efficiency = result.simulations * (t_eval / len(cases)) / (wall * args.workers)
     print(
         f"calibration: wall {wall:.1f} s, {result.simulations} simulations, "
@@ -92,6 +105,10 @@ def main() -> None:
         f"evaluation of the {len(cases)} targets {t_eval:.2f} s; wall / t_eval = "
         f"{wall / t_eval:.1f}; parallel efficiency {efficiency:.2f} on {args.workers} workers "
         f"(load average {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores at the end)"
+    )
+    print(
+        f"CPU time of the calibration (this process and its workers): {cpu:.0f} s = "
+        f"{cpu / args.workers:.0f} s per worker (the wall time on {args.workers} free cores)"
     )
     print(f"chi2/dof {result.chi2_dof:.3g}, {result.message}")
     from pumpfdi.units import from_si

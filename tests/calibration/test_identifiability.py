@@ -63,7 +63,8 @@ def test_selection_flags_no_influence_and_collinearity() -> None:
     sel = select_identifiable(jac, spans, allowed, ["a", "b", "c", "d"])
     assert sorted(sel.selected) == [1, 2] or sorted(sel.selected) == [0, 1]
     dropped = ({0, 2} - set(sel.selected)).pop()
-    assert "correlated with" in sel.reasons[dropped] and "r = " in sel.reasons[dropped]
+    partner = "a" if dropped == 2 else "c"
+    assert f"not separable from {partner} (sensitivities r = +1.000)" in sel.reasons[dropped]
     assert "too little influence" in sel.reasons[3]
     assert sel.influence[3] == pytest.approx(np.sqrt(50) * 1e-6)
 

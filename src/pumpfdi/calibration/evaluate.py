@@ -27,6 +27,8 @@ from __future__ import annotations
 import hashlib
 import json
 import math
+from functools import lru_cache
+from pathlib import Path
 from typing import Any, Final
 
 import numpy as np
@@ -95,9 +97,30 @@ def _transient_case(tr: Transient, rtol: float) -> dict[str, Any]:
     }
 
 
+@lru_cache(maxsize=1)
+def simulator_digest() -> str:
+    """SHA-256 of the simulator's sources (prototype, physics, analysis sensors, this module).
+
+    Part of every evaluation key: a persisted result is reused only by the same simulator code
+    (a changed kernel without a version bump must not resume from stale results).
+    """
+    root = Path(__file__).resolve().parents[1]
+    h = hashlib.sha256()
+    for folder in ("prototype", "physics", "analysis"):
+        for path in sorted((root / folder).glob("*.py")):
+            h.update(path.read_bytes())
+    h.update(Path(__file__).read_bytes())
+    return h.hexdigest()
+
+
 def case_key(case: dict[str, Any], pump: ParameterSet) -> str:
-    """Key of one simulation: the case, the parameter values (hash) and the pumpfdi version."""
-    doc = {"case": case, "params_hash": pump.params_hash, "version": __version__}
+    """Key of one simulation: the case, the parameter values (hash), the simulator's code."""
+    doc = {
+        "case": case,
+        "params_hash": pump.params_hash,
+        "version": __version__,
+        "simulator": simulator_digest(),
+    }
     text = json.dumps(doc, sort_keys=True, separators=(",", ":"))
     return hashlib.sha256(text.encode("utf-8")).hexdigest()
 

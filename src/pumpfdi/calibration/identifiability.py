@@ -193,20 +193,40 @@ def select_identifiable(
                 + (f"{share:.0%} of its bounds" if math.isfinite(share) else "all of its bounds")
             )
             continue
-        cov = covariance(jac[:, trial], scale2)
-        corr = correlation(cov)[-1, :-1]
-        if corr.size and np.all(np.isfinite(corr)):
-            k = int(np.argmax(np.abs(corr)))
-            reasons[j] = (
-                f"correlated with {names[selected[k]]} (r = {corr[k]:+.3f}): the data determine "
-                "only their combination"
-            )
-        else:  # singular: the sensitivities are (numerically) parallel
-            cols = jac[:, selected]
-            cos = (cols.T @ jac[:, j]) / (np.linalg.norm(cols, axis=0) * np.linalg.norm(jac[:, j]))
-            k = int(np.nanargmax(np.abs(cos)))
-            reasons[j] = (
-                f"correlated with {names[selected[k]]} (r = {cos[k]:+.3f}, sensitivities "
-                "parallel): the data determine only their combination"
-            )
+        reasons[j] = _correlation_reason(jac, selected, j, std, allowed_std, spans, names, z)
     return Selection(selected, reasons, influence)
+
+
+def _correlation_reason(
+    jac: FloatArray,
+    selected: list[int],
+    j: int,
+    std: FloatArray,
+    allowed_std: FloatArray,
+    spans: FloatArray,
+    names: list[str],
+    z: float,
+) -> str:
+    """Why ``j`` is refused although it is determined alone: which chosen parameter it blurs."""
+    trial = [*selected, j]
+    over = [k for k, s in zip(trial, std, strict=True) if not s <= allowed_std[k]]
+    lost = [k for k in over if k != j]
+    cols = jac[:, selected]
+    with np.errstate(invalid="ignore", divide="ignore"):
+        cos = (cols.T @ jac[:, j]) / (np.linalg.norm(cols, axis=0) * np.linalg.norm(jac[:, j]))
+    cos = np.nan_to_num(cos)
+    pool = [selected.index(k) for k in lost] or list(range(len(selected)))
+    k = max(pool, key=lambda i: abs(cos[i]))
+    partner = names[selected[k]]
+    if lost:
+        m = trial.index(lost[0])
+        share = 2.0 * z * float(std[m]) / spans[lost[0]]
+        width = f"{share:.0%} of its bounds" if math.isfinite(share) else "all of its bounds"
+        return (
+            f"not separable from {partner} (sensitivities r = {cos[k]:+.3f}): fitted together, "
+            f"the interval of {names[lost[0]]} would cover {width}"
+        )
+    return (
+        f"not separable from {partner} (sensitivities r = {cos[k]:+.3f}): the data determine "
+        "only their combination"
+    )

@@ -33,7 +33,7 @@ from pumpfdi.units import from_si
 _DISPLAY = {
     "delivered_flow": ("L/min", "delivered flow [L/min]"),
     "drain_flow": ("L/min", "drain flow [L/min]"),
-    "shaft_torque": ("N m", "shaft torque [N m]"),
+    "shaft_torque": ("N m", "torque loss T - D dp [N m]"),
     "volumetric_efficiency": ("1", "volumetric efficiency [-]"),
     "mechanical_efficiency": ("1", "mechanical efficiency [-]"),
 }
@@ -90,6 +90,18 @@ def _steady_figure(result: CalibrationResult, path: Path) -> bool:
                 n = [index[(sel[k], q)] for k in o]
                 meas = np.array([result.residuals[k].measured for k in n])
                 sig = np.array([result.residuals[k].sigma for k in n])
+                # torque shown as the loss over the ideal D dp (the friction and viscous part)
+                off = np.zeros(len(n))
+                if q == "shaft_torque":
+                    d = result.targets.displacement_m3_rad
+                    off = np.array(
+                        [
+                            d
+                            * (pts[sel[j]].p_a_pa - pts[sel[j]].p_b_pa)
+                            * np.sign(pts[sel[j]].speed_rad_s)
+                            for j in o
+                        ]
+                    )
 
                 def conv(v: Any, unit: str = unit) -> Any:
                     return np.asarray(from_si(v, unit)) if unit != "1" else np.asarray(v)
@@ -97,7 +109,7 @@ def _steady_figure(result: CalibrationResult, path: Path) -> bool:
                 c = colors[s]
                 ax.errorbar(
                     dp[o],
-                    conv(meas),
+                    conv(meas - off),
                     yerr=conv(meas + sig) - conv(meas),
                     fmt="o",
                     color=c,
@@ -105,16 +117,22 @@ def _steady_figure(result: CalibrationResult, path: Path) -> bool:
                     capsize=2,
                     label=f"{s:.0f} rpm",
                 )
-                ax.plot(dp[o], conv(result.sim_start[n]), "--", color=c, lw=1)
-                ax.plot(dp[o], conv(result.sim_final[n]), "-", color=c, lw=1.2)
+                ax.plot(dp[o], conv(result.sim_start[n] - off), "--", color=c, lw=1)
+                ax.plot(dp[o], conv(result.sim_final[n] - off), "-", color=c, lw=1.2)
             ax.set_title(f"{temp} degC", fontsize=9)
             ax.set_xlabel("pressure difference [bar]")
             ax.set_ylabel(label)
             ax.grid(alpha=0.3)
-            if qi == 0 and ti == 0:
-                ax.legend(
-                    fontsize=7, title="o measured, -- nominal, - calibrated", title_fontsize=7
-                )
+    handles, labels = axes[0][0].get_legend_handles_labels()
+    fig.legend(
+        handles,
+        labels,
+        loc="outside upper center",
+        ncol=len(speeds),
+        fontsize=8,
+        title="o measured (error bar: sigma), -- nominal, - calibrated",
+        title_fontsize=8,
+    )
     _save(fig, path)
     plt.close(fig)
     return True
@@ -129,20 +147,32 @@ def _transient_figure(result: CalibrationResult, path: Path) -> bool:
         len(trs), 1, figsize=(8, 3.2 * len(trs)), squeeze=False, constrained_layout=True
     )
     base = len(result.targets.steady)
+    d = result.targets.displacement_m3_rad
     for k, tr in enumerate(trs):
         ax = axes[k][0]
         n = [i for i, r in enumerate(result.residuals) if r.case == base + k]
-        for ch in dict.fromkeys(tr.channel):
-            m = [i for i in n if tr.channel[result.residuals[i].item] == ch]
-            t = np.array([tr.block_t0_s[result.residuals[i].item] for i in m]) + tr.t_start_s
-            scale, unit = (1e-5, "bar") if ch.endswith("_pa") else (1.0, "N m")
-            meas = np.array([result.residuals[i].measured for i in m]) * scale
-            ax.plot(t, meas, "o", ms=3, label=f"{ch} measured")
-            ax.plot(t, result.sim_start[m] * scale, "--", lw=1, label=f"{ch} nominal")
-            ax.plot(t, result.sim_final[m] * scale, "-", lw=1.2, label=f"{ch} calibrated")
-            ax.set_ylabel(f"[{unit}]")
+        if tr.kind == "reversal" and "dp_pa" in tr.context:
+            # friction through zero speed: shaft torque less the hydraulic torque D (p_a - p_b)
+            x = np.asarray(from_si(tr.context["shaft_speed_rad_s"], "rpm"))
+            hyd = d * tr.context["dp_pa"]
+            meas = np.array([result.residuals[i].measured for i in n]) - hyd
+            ax.plot(x, meas, "o", ms=3, label="measured")
+            ax.plot(x, result.sim_start[n] - hyd, "--", lw=1, label="nominal")
+            ax.plot(x, result.sim_final[n] - hyd, "-", lw=1.2, label="calibrated")
+            ax.set_xlabel("shaft speed [rpm]")
+            ax.set_ylabel("torque - D (p_a - p_b) [N m]")
+        else:
+            for ch in dict.fromkeys(tr.channel):
+                m = [i for i in n if tr.channel[result.residuals[i].item] == ch]
+                t = np.array([tr.block_t0_s[result.residuals[i].item] for i in m]) + tr.t_start_s
+                scale, unit = (1e-5, "bar") if ch.endswith("_pa") else (1.0, "N m")
+                meas = np.array([result.residuals[i].measured for i in m]) * scale
+                ax.plot(t, meas, "o", ms=3, label=f"{ch} measured")
+                ax.plot(t, result.sim_start[m] * scale, "--", lw=1, label=f"{ch} nominal")
+                ax.plot(t, result.sim_final[m] * scale, "-", lw=1.2, label=f"{ch} calibrated")
+                ax.set_ylabel(f"[{unit}]")
+            ax.set_xlabel("time [s]")
         ax.set_title(tr.label(), fontsize=9)
-        ax.set_xlabel("time [s]")
         ax.grid(alpha=0.3)
         ax.legend(fontsize=7, ncol=3)
     _save(fig, path)

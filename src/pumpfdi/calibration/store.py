@@ -2,10 +2,11 @@
 
 Every simulation result is appended, as soon as it is known, to a JSON-lines file keyed by
 :func:`pumpfdi.calibration.evaluate.case_key` (the case, the parameter set's hash -- i.e. the
-parameter vector -- and the pumpfdi version). ``least_squares`` is deterministic, so a
-restarted calibration asks for the same parameter vectors in the same order; every one already
-evaluated is read back instead of simulated, and the run continues where it stopped. A line cut
-by a kill is ignored on reading. Floats are stored with ``repr`` precision (exact round trip).
+parameter vector -- the pumpfdi version and a digest of the simulator's sources).
+``least_squares`` is deterministic, so a restarted calibration asks for the same parameter
+vectors in the same order; every one already evaluated is read back instead of simulated, and
+the run continues where it stopped. A line cut by a kill is ignored on reading. Floats are
+stored with ``repr`` precision (exact round trip).
 """
 
 from __future__ import annotations

@@ -110,6 +110,9 @@ class Transient:
         Compared blocks, in simulation time. [s]
     measured, sigma : ndarray
         Block means and their uncertainties. [channel unit]
+    context : dict
+        Block means of other channels over the same blocks, for the report (reversal:
+        ``shaft_speed_rad_s`` and ``dp_pa`` = p_a - p_b). [SI]
     """
 
     kind: str
@@ -126,6 +129,7 @@ class Transient:
     block_t1_s: FloatArray
     measured: FloatArray
     sigma: FloatArray
+    context: dict[str, FloatArray] = field(default_factory=dict)
 
     def label(self) -> str:
         """``"decay at 0.045 s (bench.parquet)"``."""
@@ -352,6 +356,16 @@ def _compare_blocks(
     return chan, np.array(starts), np.array(ends), np.array(meas), np.array(sig)
 
 
+def _block_context(run: Run, t0: float, t1: float, block: float) -> dict[str, FloatArray]:
+    """Speed and p_a - p_b over the blocks of :func:`_compare_blocks` (report only)."""
+    win = _window(run, t0, t1)
+    t = run.time_s[win]
+    x = np.column_stack([run["shaft_speed_rad_s"][win], run["p_a_pa"][win] - run["p_b_pa"][win]])
+    _, b1, m = block_means(t, x, block)
+    keep = b1 <= t1 + 1e-12
+    return {"shaft_speed_rad_s": m[keep, 0], "dp_pa": m[keep, 1]}
+
+
 def _decays(run: Run, source: str, problem: Problem, notes: list[str]) -> list[Transient]:
     spec = problem.targets.decay
     assert spec is not None
@@ -484,6 +498,7 @@ def _reversals(run: Run, source: str, problem: Problem, notes: list[str]) -> lis
                 block_t1_s=b1,
                 measured=meas,
                 sigma=sig,
+                context=_block_context(run, ev.t0_s, ev.t1_s, spec.block_s),
             )
         )
     if len(out) > spec.max_count:

@@ -105,7 +105,7 @@ def test_killed_calibration_resumes_from_its_last_evaluated_point(
 ) -> None:
     result, store_path = calibration
     lines = store_path.read_text(encoding="utf-8").splitlines(keepends=True)
-    kept = len(lines) // 2
+    kept = len(lines) - 6  # killed near the end: the restart simulates the last few only
     partial = tmp_path / "ev.jsonl"
     # killed after `kept` results, in the middle of writing the next one
     partial.write_text(

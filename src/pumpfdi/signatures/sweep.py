@@ -51,6 +51,7 @@ from typing import Any, Final
 from pumpfdi._version import __version__
 from pumpfdi.errors import ConfigError, where
 from pumpfdi.params.keys import split_edge
+from pumpfdi.tomlio import read_toml
 from pumpfdi.units import to_si
 
 #: Condition keys (SI) a sweep may vary, and the simulate() keyword each one sets.
@@ -75,6 +76,7 @@ _SWEEP_KEYS: Final = {
     "sample_rate_hz",
     "sensors",
     "rtol",
+    "vibration",
 }
 
 
@@ -108,6 +110,9 @@ class SweepDesign:
         Integrator relative tolerance. [-]
     faults_dir : str or None
         Fault-definition folder; ``None`` is the shipped ``faults/``.
+    vibration : bool
+        Add the vibroacoustic chain (``pumpfdi.vibro.add_vibration``) to every Run, so that
+        the vibration indicators (and the bearing-defect faults) enter the library.
     """
 
     pump: str = "eha-mbd7"
@@ -122,6 +127,7 @@ class SweepDesign:
     sensors: str = "typical"
     rtol: float = 1e-4
     faults_dir: str | None = None
+    vibration: bool = False
 
     def __post_init__(self) -> None:
         for name in ("severities", "pair_severities"):
@@ -132,6 +138,10 @@ class SweepDesign:
             raise ConfigError("sweep.seeds: at least one seed is required")
         if len(set(self.seeds)) != len(self.seeds):
             raise ConfigError(f"sweep.seeds: repeated seed in {list(self.seeds)}")
+        if any(not isinstance(x, int) or isinstance(x, bool) or x < 0 for x in self.seeds):
+            raise ConfigError(f"sweep.seeds: seeds must be integers >= 0, got {list(self.seeds)}")
+        if len(set(self.faults)) != len(self.faults):  # would run every case twice
+            raise ConfigError(f"sweep.faults: repeated fault in {list(self.faults)}")
         if not (math.isfinite(self.sample_rate_hz) and self.sample_rate_hz > 0.0):
             raise ConfigError(f"sweep.sample_rate_hz: {self.sample_rate_hz!r} must be > 0")
         if not (math.isfinite(self.rtol) and 0.0 < self.rtol < 1.0):
@@ -252,7 +262,7 @@ def load_design(path: str | Path, **overrides: Any) -> SweepDesign:
     """
     p = Path(path)
     try:
-        data = tomllib.loads(p.read_text(encoding="utf-8"))
+        data = read_toml(p)
     except OSError as exc:
         raise ConfigError(f"{p}: cannot read sweep design ({exc.strerror or exc})") from exc
     except tomllib.TOMLDecodeError as exc:
@@ -275,7 +285,7 @@ def load_design(path: str | Path, **overrides: Any) -> SweepDesign:
                 kw[key] = seed_list(value, f"{p}: sweep.seeds")
             elif key in ("sample_rate_hz", "rtol"):
                 kw[key] = float(value)
-            elif key == "pairs":
+            elif key in ("pairs", "vibration"):
                 kw[key] = bool(value)
             else:
                 kw[key] = str(value)
@@ -287,6 +297,10 @@ def load_design(path: str | Path, **overrides: Any) -> SweepDesign:
         return SweepDesign(**kw)
     except ConfigError as exc:
         raise ConfigError(f"{p}: {exc}") from None
+
+
+#: Most noise seeds one design may ask for (a count beyond it is taken for a typo). [-]
+MAX_SEEDS: Final = 100_000
 
 
 def seed_list(value: Any, what: str = "seeds") -> tuple[int, ...]:
@@ -302,6 +316,8 @@ def seed_list(value: Any, what: str = "seeds") -> tuple[int, ...]:
     if isinstance(value, int):
         if value < 1:
             raise ConfigError(f"{what}: the count must be >= 1, got {value}")
+        if value > MAX_SEEDS:  # a typo must not allocate gigabytes before anything runs
+            raise ConfigError(f"{what}: {value} seeds is more than {MAX_SEEDS} (a typo?)")
         return tuple(range(value))
     if isinstance(value, list) and value and all(isinstance(v, int) for v in value):
         return tuple(int(v) for v in value)
@@ -369,6 +385,7 @@ _RESULT_SOURCES: Final = (
     "faults",
     "run.py",
     "signatures/indicators.py",
+    "vibro",
     "analysis",
     "signatures/registry.py",
 )
@@ -432,7 +449,8 @@ def case_key(
         "condition": dict(sorted(case.condition.items())),
         "seed": case.seed,
         "profile": {k: v for k, v in profile.items() if k != "source"},
-        "settings": [design.sample_rate_hz, design.sensors, design.rtol],
+        "settings": [design.sample_rate_hz, design.sensors, design.rtol]
+        + (["vibration"] if design.vibration else []),
         "code": code_version(),
     }
     text = json.dumps(payload, sort_keys=True, default=str, separators=(",", ":"))

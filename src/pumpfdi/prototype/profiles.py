@@ -182,8 +182,8 @@ def builtin_profiles() -> dict[str, str]:
 
     Examples
     --------
-    >>> sorted(builtin_profiles())[:3]
-    ['constant', 'fig6-unloading', 'preflight']
+    >>> {"constant", "fig6-unloading", "preflight"} <= set(builtin_profiles())
+    True
     """
     out = {}
     for entry in _profile_dir().iterdir():

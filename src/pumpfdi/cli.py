@@ -39,7 +39,14 @@ _DISK_ERRNOS = frozenset({errno.ENOSPC, errno.EDQUOT, errno.EFBIG})
 
 #: Subcommand modules, in the order ``--help`` lists them.
 COMMANDS: tuple[str, ...] = (
-    "params", "replay", "convert", "simulate", "signatures", "vibro", "calibrate",
+    "params",
+    "replay",
+    "convert",
+    "simulate",
+    "signatures",
+    "vibro",
+    "diagnose",
+    "calibrate",
 )
 
 

@@ -13,6 +13,10 @@ does not depend on the window length:
   (``"reject"``); the samples of several files are merged in time order;
 - repeated time stamps with the same value are removed (counted); with another value the
   first is kept (counted as conflicting);
+- angle channels (SI unit rad, e.g. ``shaft_angle_rad``) are unwrapped before resampling (each
+  step taken modulo one turn into [-pi, pi), continued across windows) and wrapped into
+  [0, 2 pi) after, so an angle logged in [0, 2 pi) is interpolated from 6.2 rad to 0.1 rad
+  through 2 pi, not back through pi (numpy.unwrap; NaN samples are skipped, not propagated);
 - the sample period is the median of the channel's first intervals: those ending within
   :data:`LEAD_S` of its first sample (at most :data:`PERIOD_INTERVALS` of them); intervals
   above :data:`DROP_PERIODS` periods count ``round(dt / period) - 1`` dropped frames, intervals
@@ -36,6 +40,7 @@ is what PlotJuggler/asammdf show between samples; resampling far below a channel
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 from typing import Final, Literal
 
@@ -44,6 +49,7 @@ import numpy.typing as npt
 
 from pumpfdi.errors import InputError
 from pumpfdi.replay.report import ChannelReport
+from pumpfdi.run import channel_unit, is_channel
 
 NonMonotonic = Literal["sort", "reject"]
 Array = npt.NDArray[np.float64]
@@ -63,6 +69,37 @@ LEAD_S: Final = 10.0
 PERIOD_INTERVALS: Final = 10_000
 
 _EMPTY: Final = np.empty(0)
+
+#: Physical bounds of canonical channels (SI): values outside are counted per channel, so a
+#: database with the wrong byte order, scale or unit does not pass silently. Pressures are
+#: absolute (>= 0, vacuum) and below 1000 bar (an aerospace EHA's rating is 207-350 bar,
+#: SAE AS5440); fluid temperature 200-450 K (hydraulic fluids' service range is about
+#: -54..+135 degC, MIL-PRF-83282/5606); shaft speed below 50 000 rpm (EHA pumps run up to
+#: ~20 000 rpm, 003 Fig. 6-7 use 8000-10366 rpm).
+PLAUSIBLE: Final[dict[str, tuple[float, float]]] = {
+    "p_a_pa": (0.0, 1e8),
+    "p_b_pa": (0.0, 1e8),
+    "p_acc_pa": (0.0, 1e8),
+    "p_case_pa": (0.0, 1e8),
+    "temp_fluid_k": (200.0, 450.0),
+    "shaft_speed_rad_s": (-50_000 * 2 * np.pi / 60, 50_000 * 2 * np.pi / 60),
+}
+_CHAMBER: Final = (0.0, 1e8)
+
+
+def plausible_range(channel: str) -> tuple[float, float] | None:
+    """Physical bounds of a channel in SI (:data:`PLAUSIBLE`), ``None`` when unbounded.
+
+    Examples
+    --------
+    >>> plausible_range("temp_fluid_k")
+    (200.0, 450.0)
+    """
+    if channel in PLAUSIBLE:
+        return PLAUSIBLE[channel]
+    if channel.startswith("p_chamber_"):
+        return _CHAMBER
+    return None
 
 
 class LateSample(Exception):
@@ -133,9 +170,13 @@ class ChannelState:
     _last_in: dict[int, float] = field(default_factory=dict)
     _stat_from: float | None = None  # last sample whose interval statistics are counted
     held_pending: int = 0
+    angle: bool = False  # unwrap before resampling, wrap after (module docstring)
+    _turns: float = math.nan  # last unwrapped angle committed [rad]
 
     def __post_init__(self) -> None:
         self.report = ChannelReport(self.channel, "")
+        self.bounds = plausible_range(self.channel)
+        self.angle = is_channel(self.channel) and channel_unit(self.channel) == "rad"
 
     @property
     def held(self) -> int:
@@ -167,6 +208,21 @@ class ChannelState:
         if bad_t.any():
             raise InputError(f"{self.label}: {int(bad_t.sum())} time stamp(s) are NaN or inf")
         rep = self.report
+        if self.bounds is not None:
+            lo, hi = self.bounds
+            with np.errstate(invalid="ignore"):
+                out = (v < lo) | (v > hi)
+            k = int(out.sum())
+            if k:
+                rep.implausible += k
+                lo_v, hi_v = float(np.min(v[out])), float(np.max(v[out]))
+                rep.implausible_min = (
+                    lo_v if rep.implausible_min is None else min(rep.implausible_min, lo_v)
+                )
+                rep.implausible_max = (
+                    hi_v if rep.implausible_max is None else max(rep.implausible_max, hi_v)
+                )
+                rep.bounds = (lo, hi)
         rep.nan += int(np.isnan(v).sum())
         inf = np.isinf(v)
         n_inf = int(inf.sum())
@@ -227,6 +283,8 @@ class ChannelState:
                 order = np.argsort(t, kind="stable")
                 t, v = t[order], v[order]
             t, v = self._dedupe(t, v)
+            if self.angle:
+                v = self._unwrap(v)
             if self.first_s is None:
                 self.first_s = float(t[0])
             self.report.samples += int(t.size)
@@ -234,6 +292,20 @@ class ChannelState:
             self.v = np.concatenate((self.v, v)) if self.v.size else v
         self._fix_period(horizon_s, final)
         self._count_intervals()
+
+    def _unwrap(self, v: Array) -> Array:
+        ok = np.flatnonzero(np.isfinite(v))
+        if not ok.size:
+            return v
+        out = v.copy()
+        seq = v[ok]
+        if math.isfinite(self._turns):
+            seq = np.unwrap(np.concatenate(([self._turns], seq)))[1:]
+        else:
+            seq = np.unwrap(seq)
+        out[ok] = seq
+        self._turns = float(seq[-1])
+        return out
 
     def _dedupe(self, t: Array, v: Array) -> tuple[Array, Array]:
         if t.size < 2:
@@ -327,6 +399,8 @@ class ChannelState:
                 for j in np.flatnonzero(dt > GAP_PERIODS * period)
             ]
         out = resample(Clean(self.t, self.v, period, gaps), grid)
+        if self.angle:
+            out = np.mod(out, 2.0 * np.pi)
         self.report.output_nan += int(np.isnan(out).sum())
         if grid.size and self.period_s is not None and self.t.size > 1:
             j = int(np.searchsorted(self.t, grid[-1], side="right")) - 1

@@ -4,7 +4,7 @@ Usage (from the project root)::
 
     nice -n 10 .venv/bin/python benchmarks/bench_calibrate.py [--data FILE] [--workers N]
 
-1. Data: the shipped ``acceptance`` profile simulated at rtol 1e-7 (docs/calibration.md) for a
+1. Data: the shipped ``acceptance`` profile simulated at rtol 1e-5 (docs/calibration.md) for a
    pump with hidden changes (plate film 14 um, piston clearance 13 um, bearing friction x 1.5,
    air fraction 0.4 %), typical sensors, seed 7; written to ``--data`` (reused when it exists).
 2. Problem: the shipped ``eha-mbd7-acceptance`` without its reversal target: 6 free parameters,
@@ -67,7 +67,7 @@ def main() -> None:
     if not args.data.exists():
         t0 = time.perf_counter()
         run = pumpfdi.simulate(
-            nominal.with_overrides(HIDDEN), "acceptance", solver=SolverSettings(rtol=1e-7), seed=7
+            nominal.with_overrides(HIDDEN), "acceptance", solver=SolverSettings(rtol=1e-5), seed=7
         )
         run.to_parquet(args.data)
         print(f"data: simulated {run.duration_s:.2f} s in {time.perf_counter() - t0:.1f} s")
@@ -87,7 +87,13 @@ def main() -> None:
     print(f"targets: {len(targets.steady)} steady points, transients {kinds}")
     steady = problem.targets.steady
     assert steady is not None
-    cases = build_cases(targets, steady.settle_revs, steady.average_revs, 1e-5)
+    cases = build_cases(
+        targets,
+        settle_revs=steady.settle_revs,
+        average_revs=steady.average_revs,
+        steady_rtol=problem.solver.steady_rtol,
+        transient_rtol=problem.solver.transient_rtol,
+    )
     warm()
     t0 = time.perf_counter()
     for case in cases:

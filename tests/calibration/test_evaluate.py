@@ -10,7 +10,7 @@ import pytest
 
 import pumpfdi
 from pumpfdi.calibration import extract_targets, load_problem, parse_problem
-from pumpfdi.calibration.evaluate import build_cases, simulate_case, steady_rtol
+from pumpfdi.calibration.evaluate import build_cases, simulate_case
 from pumpfdi.prototype import SolverSettings
 from pumpfdi.run import Run
 
@@ -36,9 +36,9 @@ min_points = 1
 
 def test_steady_point_reproduces_a_ports_load_run() -> None:
     # the test-bench load of 003 Fig. 7 (ideal pressure sources) at 6000 rpm, 200 bar: a long
-    # converged run is the "measurement"; the calibration's short replay of the same point
-    # must give the same means (tolerance 2e-4: the steady rtol rule's convergence, measured
-    # against a 10x tighter rtol, docs/calibration.md)
+    # run at rtol 1e-7 is the "measurement"; the calibration's short replay of the same point
+    # at its rtol 1e-5 must give the same means (tolerance 3e-4: delivered flow at rtol 1e-5
+    # within 0.03 % of 1e-7, measured from 1000 to 11000 rpm, docs/calibration.md)
     w = 6000 * math.pi / 30
     run = pumpfdi.simulate(
         PUMP,
@@ -50,17 +50,19 @@ def test_steady_point_reproduces_a_ports_load_run() -> None:
         sensors="ideal",
         antialias=0,
         sample_rate_hz=50000.0,
-        solver=SolverSettings(rtol=steady_rtol(w) / 10),
+        solver=SolverSettings(rtol=1e-7),
     )
     measured = Run(run.data, run.meta)
     tg = extract_targets(
         [measured], PROBLEM, displacement_m3_rad=PUMP.geometry.displacement_m3_rad, charge_pa=50e5
     )
     (point,) = tg.steady
-    (case,) = build_cases(tg, 0.5, 1, 1e-5)
+    (case,) = build_cases(
+        tg, settle_revs=0.5, average_revs=1, steady_rtol=1e-5, transient_rtol=1e-5
+    )
     sim = simulate_case((PUMP, case))
     for q in ("delivered_flow", "drain_flow", "shaft_torque"):
-        assert sim[q][0] == pytest.approx(point.measured[q], rel=2e-4), q
+        assert sim[q][0] == pytest.approx(point.measured[q], rel=3e-4), q
     # settling: half a revolution is enough (3 revolutions agree to 1e-4)
     longer = simulate_case((PUMP, {**case, "settle_revs": 3.0, "average_revs": 2}))
     for q in ("delivered_flow", "drain_flow", "shaft_torque"):

@@ -114,3 +114,15 @@ def test_slow_reversal_found_fast_one_and_standstill_noise_not() -> None:
     (ev,) = reversals(run, max_rad_s=63.0, min_rad_s=10.0, half_window_s=0.2, block_s=0.01)
     assert ev.t_event_s == pytest.approx(0.45, abs=0.005)
     assert (ev.t0_s, ev.t1_s) == pytest.approx((0.25, 0.65), abs=0.005)
+
+
+def test_a_settling_block_does_not_cut_a_hold_in_two() -> None:
+    # 180 bar, then a hold at 200 bar whose first block is still settling (197.5 bar) and which
+    # drifts by 0.6 bar half-way: started on the settling block, the 3 bar band breaks at the
+    # drift and the hold would be cut in two; starting one block later it holds to the end
+    t = np.arange(0.0, 0.25, 1 / RATE)
+    p = np.select([t < 0.05, t < 0.055, t < 0.15], [180e5, 197.5e5, 200e5], 200.6e5)
+    run = Run(pd.DataFrame({"time_s": t, "p_a_pa": p}))
+    segs = steady_segments(run, {"p_a_pa": 3e5}, block_s=0.005, min_duration_s=0.03, settle_s=0.01)
+    assert len(segs) == 2  # the first level, then the whole hold
+    assert segs[1].t0_s == pytest.approx(0.055 + 0.01) and segs[1].t1_s == pytest.approx(t[-1])

@@ -9,17 +9,13 @@ pressures) and reduced to the same block means as the data. :func:`simulate_case
 picklable task that :func:`pumpfdi.parallel.run_tasks` maps over ``(ParameterSet, case)``
 items on the local pool or a Dask cluster.
 
-Numerical note (measured, docs/calibration.md): the prototype's port-flow outputs ``q_a`` /
-``q_b`` come from the pressure drop across a fully open kidney slot, a few hundred Pa on a
-chamber pressure whose integration error is ``rtol x p``; at low speed and high pressure the
-default ``rtol = 1e-4`` gives mean delivered flows wrong by 20-80 %. Steady points are therefore
-simulated with ``rtol = 1e-8 (rpm / 1000)^2`` within ``[1e-8, 1e-6]`` (converged to 3e-4 of
-the delivered flow from 1000 to 11000 rpm and 50-300 bar, checked against a 10x tighter rtol);
-drain flow and torque converge at any rtol. Transients compare pressures and torque, which are
-states or functions of states, at ``solver.transient_rtol`` (1e-6 by default: the finite-
-difference Jacobian needs outputs smooth in the parameters; measured on the acceptance
-reversal, a 0.5 % change of the air fraction moved the torque block means by 0.29 sigma at
-rtol 1e-5, 0.008 at 1e-6 and 0.001 at 1e-7, against a true effect of about 0.001).
+Numerical note (measured with the prototype after issue 10, docs/calibration.md): the mean
+delivered flow of a steady point at ``rtol = 1e-5`` is within 0.03 % of ``rtol = 1e-7``
+(1000-11000 rpm, 150-300 bar, 40 and 70 degC; 0.25 % at the default 1e-4), drain flow and
+torque within 1e-5; the finite-difference sensitivities are smooth in the parameters at
+``rtol = 1e-5`` for steps of 0.5 % and more (a weak parameter, the air fraction: the same
+derivative at steps of 0.5 %, 5 % and 50 %). ``solver.steady_rtol`` and
+``solver.transient_rtol`` (both 1e-5 by default) set the tolerances.
 """
 
 from __future__ import annotations
@@ -42,31 +38,43 @@ _MIN_RATE_HZ: Final = 20000.0
 _TRANSIENT_SAMPLES_PER_BLOCK: Final = 20
 
 
-def steady_rtol(speed_rad_s: float) -> float:
-    """Integrator tolerance of a steady point: ``1e-8 (rpm/1000)^2`` clipped to [1e-8, 1e-6].
-
-    Examples
-    --------
-    >>> steady_rtol(10000 * 3.141592653589793 / 30)
-    1e-06
-    """
-    rpm = abs(speed_rad_s) * 30.0 / math.pi
-    return float(min(1e-6, max(1e-8, 1e-8 * (rpm / 1000.0) ** 2)))
-
-
 def build_cases(
-    targets: Targets, settle_revs: float, average_revs: int, transient_rtol: float
+    targets: Targets,
+    *,
+    settle_revs: float,
+    average_revs: int,
+    steady_rtol: float,
+    transient_rtol: float,
 ) -> list[dict[str, Any]]:
-    """One JSON-able case per steady point and transient, in the residual order."""
+    """One JSON-able case per steady point and transient, in the residual order.
+
+    Parameters
+    ----------
+    targets : Targets
+        Measured targets.
+    settle_revs : float
+        Revolutions simulated before a steady point is averaged. [-]
+    average_revs : int
+        Whole revolutions averaged. [-]
+    steady_rtol, transient_rtol : float
+        Integrator tolerances of steady points and transients. [-]
+
+    Returns
+    -------
+    list of dict
+        Steady points first, then transients.
+    """
     cases: list[dict[str, Any]] = []
     for p in targets.steady:
-        cases.append(_steady_case(p, settle_revs, average_revs))
+        cases.append(_steady_case(p, settle_revs, average_revs, steady_rtol))
     for tr in targets.transients:
         cases.append(_transient_case(tr, transient_rtol))
     return cases
 
 
-def _steady_case(p: SteadyPoint, settle_revs: float, average_revs: int) -> dict[str, Any]:
+def _steady_case(
+    p: SteadyPoint, settle_revs: float, average_revs: int, rtol: float
+) -> dict[str, Any]:
     return {
         "kind": "steady",
         "speed_rad_s": p.speed_rad_s,
@@ -76,7 +84,7 @@ def _steady_case(p: SteadyPoint, settle_revs: float, average_revs: int) -> dict[
         "charge_pa": p.charge_pa,
         "settle_revs": float(settle_revs),
         "average_revs": int(average_revs),
-        "rtol": steady_rtol(p.speed_rad_s),
+        "rtol": float(rtol),
     }
 
 
@@ -168,7 +176,11 @@ def _simulate_steady(pump: ParameterSet, case: dict[str, Any]) -> dict[str, list
     )
     d = run.data
     theta = np.unwrap(d["shaft_angle_rad"].to_numpy())
-    sel = np.abs(theta - theta[0]) >= float(case["settle_revs"]) * 2.0 * math.pi - 1e-9
+    rel = np.abs(theta - theta[0]) / (2.0 * math.pi)
+    settle = float(case["settle_revs"])
+    # whole revolutions, half open: [settle, settle + average) (the sample closing the last
+    # revolution repeats its first phase and would bias a rippling mean)
+    sel = (rel >= settle - 1e-9) & (rel < settle + int(case["average_revs"]) - 1e-9)
     q = d["q_a_m3_s"].to_numpy()[sel] if w >= 0.0 else -d["q_b_m3_s"].to_numpy()[sel]
     return {
         "delivered_flow": [float(np.mean(q))],

@@ -269,7 +269,8 @@ class SolverSpec(BaseModel):
     ftol: Positive = 1e-4
     gtol: Positive = 1e-8
     fd_step: Annotated[float, Field(gt=0.0, le=0.1)] = 0.005
-    transient_rtol: Annotated[float, Field(gt=0.0, le=1e-3)] = 1e-6
+    steady_rtol: Annotated[float, Field(gt=0.0, le=1e-3)] = 1e-5
+    transient_rtol: Annotated[float, Field(gt=0.0, le=1e-3)] = 1e-5
 
 
 class Identifiability(BaseModel):

@@ -4,8 +4,9 @@ Generic detection on canonical channels, for simulated and replayed Runs alike:
 
 * :func:`block_means` -- channel means over fixed time blocks (noise and ripple averaged);
 * :func:`steady_segments` -- stretches where the block means of every listed channel stay
-  within a band (``max - min <= tolerance``), grown greedily from the earliest start, their
-  first ``settle_s`` dropped (the settling after a change of operating point);
+  within a band (``max - min <= tolerance``), grown greedily from the earliest start that
+  reaches farthest (of the next ``settle_s`` worth of blocks), their first ``settle_s``
+  dropped (the settling after a change of operating point);
 * :func:`unloadings` -- the speed falling from motion to standstill and staying still (the
   unloading of ``003_d91e7a90c08e2f43.txt`` sec. 3.1, Fig. 6);
 * :func:`reversals` -- the speed crossing zero slowly, both sides reaching a minimum speed
@@ -164,8 +165,16 @@ def steady_segments(
     out: list[Interval] = []
     i = 0
     n = means.shape[0]
+    # a segment may start on a block still settling: try the next few starts too (up to the
+    # settling time) and keep the one that reaches farthest, so a slow approach to a hold does
+    # not cut it in two
+    lookahead = max(1, math.ceil(settle_s / block_s)) + 1
     while i < n:
         j = _grow(means, tol, i)
+        for k in range(i + 1, min(n, i + lookahead + 1)):
+            jk = _grow(means, tol, k)
+            if jk > j:
+                i, j = k, jk
         t0 = float(b0[i]) + settle_s
         t1 = float(min(b1[j - 1], t[-1]))
         if t1 - t0 >= min_duration_s:

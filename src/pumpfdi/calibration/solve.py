@@ -471,9 +471,10 @@ def calibrate(
     steady = problem.targets.steady
     cases = build_cases(
         targets,
-        steady.settle_revs if steady else 1.0,
-        steady.average_revs if steady else 1,
-        problem.solver.transient_rtol,
+        settle_revs=steady.settle_revs if steady else 1.0,
+        average_revs=steady.average_revs if steady else 1,
+        steady_rtol=problem.solver.steady_rtol,
+        transient_rtol=problem.solver.transient_rtol,
     )
     layout = _layout(targets, problem)
     if not layout:

@@ -191,7 +191,7 @@ def _whole_revolutions(theta: FloatArray | None, win: slice) -> slice:
     turns = math.floor(rel[-1] / _TWO_PI) if rel.size else 0
     if turns < 1:
         return win
-    stop = win.start + int(np.searchsorted(rel, turns * _TWO_PI, side="right"))
+    stop = win.start + int(np.searchsorted(rel, turns * _TWO_PI, side="left"))  # half open
     return slice(win.start, stop)
 
 
@@ -388,9 +388,13 @@ def _decays(run: Run, source: str, problem: Problem, notes: list[str]) -> list[T
             continue
         end = ev.t_event_s + spec.compare_s
         knots = _knots(run, start, end, spec.knot_s, ("shaft_speed_rad_s",))
-        pre = _window(run, start, ev.t0_s)
+        # the simulation starts with lines, case and accumulator at one charge pressure, so it
+        # comes to rest at that pressure: take it where the circuit is at rest again, in the
+        # second half of the standstill (the accumulator dips while it feeds the loaded pump:
+        # its mean over the lead put the simulated tail 0.1 bar low, measured)
+        rest = _window(run, ev.t_event_s + 0.5 * spec.compare_s, end)
         charge = (
-            float(np.mean(run["p_acc_pa"][pre])) if "p_acc_pa" in run.data.columns else math.nan
+            float(np.mean(run["p_acc_pa"][rest])) if "p_acc_pa" in run.data.columns else math.nan
         )
         chan, b0, b1, meas, sig = _compare_blocks(
             run,

@@ -33,6 +33,7 @@ _LAZY: dict[str, str] = {
     "open_library": "pumpfdi.signatures.library",
     "diagnose": "pumpfdi.diagnosis",
     "Diagnosis": "pumpfdi.diagnosis",
+    "calibrate": "pumpfdi.calibration",
 }
 
 __all__ = [

@@ -46,6 +46,7 @@ COMMANDS: tuple[str, ...] = (
     "signatures",
     "vibro",
     "diagnose",
+    "calibrate",
 )
 
 

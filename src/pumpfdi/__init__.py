@@ -33,6 +33,8 @@ _LAZY: dict[str, str] = {
     "open_library": "pumpfdi.signatures.library",
     "diagnose": "pumpfdi.diagnosis",
     "Diagnosis": "pumpfdi.diagnosis",
+    "Monitor": "pumpfdi.service",
+    "HealthState": "pumpfdi.service",
 }
 
 __all__ = [

@@ -19,7 +19,9 @@ from pumpfdi._version import __version__
 from pumpfdi.errors import PumpfdiError
 
 #: Subcommand modules, in the order ``--help`` lists them.
-COMMANDS: tuple[str, ...] = ("params", "replay", "convert", "simulate", "signatures", "diagnose")
+COMMANDS: tuple[str, ...] = (
+    "params", "replay", "convert", "simulate", "signatures", "diagnose", "serve",
+)
 
 
 def _command_modules() -> list[ModuleType]:

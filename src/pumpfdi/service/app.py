@@ -96,6 +96,8 @@ class DiagnosisService:
         The configuration.
     bus_factory : callable or None
         ``() -> can.BusABC`` for a ``can:`` source (tests inject failing buses).
+    engine : DiagnosisEngine or None
+        The diagnosis (default: built from the config's library).
 
     Raises
     ------
@@ -103,7 +105,9 @@ class DiagnosisService:
         A bad library, map, database or source (one line): the service does not start.
     """
 
-    def __init__(self, config: ServiceConfig, *, bus_factory: Any = None) -> None:
+    def __init__(
+        self, config: ServiceConfig, *, bus_factory: Any = None, engine: Any = None
+    ) -> None:
         from pumpfdi.diagnosis import DiagnosisOptions
 
         self.config = config
@@ -113,7 +117,7 @@ class DiagnosisService:
         opts = DiagnosisOptions(
             false_alarm_rate=config.false_alarm_rate, novelty_rate=config.novelty_rate
         )
-        self.engine = DiagnosisEngine(config.library, config.pump, opts)
+        self.engine: Any = engine or DiagnosisEngine(config.library, config.pump, opts)
         self.library_name = Path(str(self.engine.library.path)).name
         spec = parse_source(config.source)
         frames = spec.kind == "can" or (

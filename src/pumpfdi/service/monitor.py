@@ -66,7 +66,8 @@ class Monitor:
     Parameters
     ----------
     library : Library, path, str or DiagnosisEngine
-        The diagnosis library (folder, shipped name, object) or a prepared engine.
+        The diagnosis library (folder, shipped name, object) or an engine (any object with
+        the :class:`~.engine.DiagnosisEngine` interface).
     channel_map : ChannelMap, path, str or None
         Channel map of raw CAN frames (shipped id such as ``"eha-can-example"``); needed only
         for :meth:`feed_frame`.
@@ -97,6 +98,10 @@ class Monitor:
         Prognosis interval coverage. [-]
     idle_close_s : float
         Without input for this long, a window that is complete is diagnosed. [s]
+    backpressure : bool
+        When ``max_pending`` windows wait, block the feeding thread until one is taken
+        (a log or file source: nothing is lost) instead of dropping the oldest (a live bus:
+        the receiving thread never waits).
 
     Examples
     --------
@@ -125,17 +130,15 @@ class Monitor:
         laws: Mapping[str, str] | None = None,
         coverage: float = 0.9,
         idle_close_s: float = 2.0,
+        backpressure: bool = False,
     ) -> None:
         if not name or len(name) > 64:
             raise ConfigError(f"--name: {name!r} must be 1 to 64 characters")
         if not (isinstance(max_pending, int) and max_pending >= 1):
             raise ConfigError(f"max_pending: {max_pending!r} must be an integer >= 1")
         self.name = name
-        self.engine = (
-            library
-            if isinstance(library, DiagnosisEngine)
-            else DiagnosisEngine(library, pump, options)
-        )
+        prepared = hasattr(library, "diagnose") and hasattr(library, "prepare")
+        self.engine: Any = library if prepared else DiagnosisEngine(library, pump, options)
         self.rate_hz = float(rate_hz) if rate_hz else self.engine.rate_hz
         if not (math.isfinite(self.rate_hz) and self.rate_hz > 0):
             raise ConfigError(f"--rate-hz: {rate_hz!r} must be a positive number")
@@ -163,6 +166,7 @@ class Monitor:
             rules[k] = IndexRule(rules.get(k, IndexRule("linear", None)).law, float(thr))
         self.history = HealthHistory(rules, coverage)
         self.idle_close_s = float(idle_close_s)
+        self.backpressure = bool(backpressure)
         # input side (receiving threads, under _in_lock)
         self._in_lock = threading.Lock()
         self._frames_since_drain = 0
@@ -400,6 +404,13 @@ class Monitor:
         dropped = 0
         with self._cv:
             for w in windows:
+                while (
+                    self.backpressure
+                    and len(self._pending) >= self.max_pending
+                    and self.running
+                    and not self._stop.is_set()
+                ):
+                    self._cv.wait(TICK_S)
                 if len(self._pending) >= self.max_pending:
                     self._pending.popleft()
                     dropped += 1
@@ -425,6 +436,8 @@ class Monitor:
                     return
                 w = self._pending.popleft() if self._pending else None
                 self._busy = w is not None
+                if w is not None:
+                    self._cv.notify_all()  # a producer held by backpressure may go on
             try:
                 if w is not None:
                     self._process(w)

@@ -297,7 +297,10 @@ class Store:
                     if pts:
                         conn.execute(self.points.insert(), pts)
                 if monitor_state is not None:
-                    self._put_state(conn, rec.monitor, monitor_state)
+                    state = dict(monitor_state)
+                    if isinstance(state.get("last"), dict):  # the last state gets its row id
+                        state["last"] = {**state["last"], "diagnosis_id": did}
+                    self._put_state(conn, rec.monitor, state)
                 return did
 
         out: int = self._guard(tx, "store a diagnosis")

@@ -15,8 +15,10 @@ Laws (``u`` the usage: flight number or time; ``y`` the index):
   exponential degradation model with multiplicative noise of Gebraeel et al. [2]_ (points
   ``y <= 0`` cannot be on that path and are left out, counted in the result);
 - ``step``: two constant levels with the change point that minimises the squared error
-  (Hinkley [3]_), accepted when the level difference passes a two-sample t test at the
-  interval's confidence. A step does not grow: it either is past the threshold (``reached``)
+  (Hinkley [3]_, the largest two-sample t statistic), accepted when a permutation test of
+  that largest statistic rejects "no step" at the interval's confidence (the maximum over
+  change points is not t-distributed; permuting exchangeable points gives its exact null
+  distribution). A step does not grow: it either is past the threshold (``reached``)
   or holds below it (``step_holds``), never a predicted crossing.
 
 Interval: the usage at which the *fitted mean path* crosses the threshold, under the
@@ -349,25 +351,43 @@ def fit_drift(
     )
 
 
+def _max_t(y: Array) -> tuple[Array, Array]:
+    """Largest two-sample t statistic over the change points ``k`` (2 points on each side)
+    of each row of ``y`` (shape ``(m, n)``), and its ``k``."""
+    n = y.shape[1]
+    c1, c2 = np.cumsum(y, axis=1), np.cumsum(y * y, axis=1)
+    k = np.arange(2, n - 1)
+    m1 = c1[:, k - 1] / k
+    m2 = (c1[:, -1:] - c1[:, k - 1]) / (n - k)
+    sse = (c2[:, k - 1] - k * m1**2) + ((c2[:, -1:] - c2[:, k - 1]) - (n - k) * m2**2)
+    s = np.sqrt(np.maximum(sse, 0.0) / (n - 2))
+    d = np.abs(m2 - m1)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        t = d / (s * np.sqrt(1.0 / k + 1.0 / (n - k)))
+    t = np.where(np.isfinite(t), t, np.where(d > 1e-12 * (np.abs(m1) + 1.0), np.inf, 0.0))
+    j = np.argmax(t, axis=1)
+    return t[np.arange(y.shape[0]), j], k[j]
+
+
 def _step(u: Array, y: Array, base: dict[str, Any], seed: int) -> Prognosis:
-    """The step law: best change point, t test of the two levels (module docstring)."""
+    """The step law: the change point of the largest two-sample t statistic, accepted by a
+    permutation test of that maximum (exact when the points are exchangeable, i.e. without a
+    step; the maximum over change points is not t-distributed)."""
     n = u.size
     index, axis, thr, coverage = base["index"], base["axis"], base["threshold"], base["coverage"]
-    best: tuple[float, int] | None = None
-    for k in range(2, n - 1):
-        a, b = y[:k], y[k:]
-        sse = float(((a - a.mean()) ** 2).sum() + ((b - b.mean()) ** 2).sum())
-        if best is None or sse < best[0]:
-            best = (sse, k)
-    assert best is not None
-    sse, k = best
+    t_obs, k_obs = _max_t(y[None, :])
+    k = int(k_obs[0])
+    rng = np.random.default_rng(seed)
+    n_perm = 999
+    perms = rng.permuted(np.broadcast_to(y, (n_perm, n)), axis=1)
+    exceed = int((_max_t(perms)[0] >= t_obs[0]).sum())
+    p_value = (1 + exceed) / (1 + n_perm)
     m1, m2 = float(y[:k].mean()), float(y[k:].mean())
-    dof = n - 2
-    s = math.sqrt(sse / dof) if dof > 0 else math.nan
-    se = s * math.sqrt(1.0 / k + 1.0 / (n - k))
-    t_crit = _t_quantile(0.5 + coverage / 2.0, dof)
-    params = {"level_before": m1, "level_after": m2, "step_at": float(u[k]), "level_sd": s}
-    if not abs(m2 - m1) > t_crit * se:
+    resid = np.concatenate((y[:k] - m1, y[k:] - m2))
+    s = float(np.sqrt((resid @ resid) / (n - 2)))
+    params = {"level_before": m1, "level_after": m2, "step_at": float(u[k]), "level_sd": s,
+              "p_value": p_value}
+    if not p_value < 1.0 - coverage:
         mean = float(y.mean())
         past = thr is not None and (mean >= thr if thr >= float(y[0]) else mean <= thr)
         return Prognosis(

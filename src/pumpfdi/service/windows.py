@@ -604,7 +604,12 @@ def window_run(
             gaps = [
                 (float(t[j]), float(t[j + 1])) for j in np.flatnonzero(dt > GAP_PERIODS * period)
             ]
-        out = resample(Clean(t, v, period, gaps), grid)
+        j0 = int(np.searchsorted(t, grid[0] - 1e-6 / rate_hz, side="left"))
+        same = t[j0 : j0 + grid.size]
+        if same.size == grid.size and np.all(np.abs(same - grid) <= 1e-6 / rate_hz):
+            out = v[j0 : j0 + grid.size].copy()  # sampled on the grid: taken as is
+        else:
+            out = resample(Clean(t, v, period, gaps), grid)
         nan_share = float(np.isnan(out).mean())
         if nan_share > 0.5:
             notes.append(f"{ch}: {nan_share:.0%} of the window has no value, left out")

@@ -212,19 +212,13 @@ def small_fs(tmp_path: Path) -> Any:
 def fill(folder: Path) -> Path:
     """Fill the file system of ``folder`` (a small tmpfs) to the last byte."""
     ballast = folder / "ballast"
-    with ballast.open("wb") as fh:
-        try:
-            while True:
-                fh.write(b"\0" * 65536)
-                fh.flush()
-        except OSError:
-            pass
-        try:
-            while True:
-                fh.write(b"\0")
-                fh.flush()
-        except OSError:
-            pass
+    with ballast.open("wb", buffering=0) as fh:
+        for size in (65536, 4096, 1):
+            try:
+                while True:
+                    fh.write(b"\0" * size)
+            except OSError:
+                pass
     return ballast
 
 

@@ -133,7 +133,7 @@ class DiagnosisService:
             store=self.store,
             name=config.name,
             max_pending=config.max_pending,
-            thresholds=config.thresholds,
+            thresholds=config.thresholds, backpressure=spec.kind in ("replay", "mcap-dir"),
         )
         self.source: Source
         if spec.kind == "can":

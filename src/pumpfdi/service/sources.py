@@ -419,14 +419,14 @@ class McapDirSource(Source):
                 n = _feed_run_file(self.monitor, out, offset, None, self._stop)
                 self.monitor.flush()
             except PumpfdiError as exc:
-                self._inc("files_failed")
-                self._set(error=f"{p.name}: {exc}")
                 self._mark(p, size, mtime, f"failed: {exc}")
+                self._set(error=f"{p.name}: {exc}")
+                self._inc("files_failed")
                 log.warning("MCAP file not taken", extra={"file": str(p), "error": str(exc)})
                 return
-        self._inc("files_done")
-        self._inc("samples", n)
         self._mark(p, size, mtime, "done")
+        self._inc("samples", n)
+        self._inc("files_done")
         log.info("MCAP file taken", extra={"file": str(p), "samples": n})
 
 

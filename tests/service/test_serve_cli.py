@@ -44,15 +44,16 @@ def test_a_port_in_use_is_one_line(tiny, capsys):
         s.listen()
         port = s.getsockname()[1]
         assert main(["serve", "--library", str(tiny.lib), "--port", str(port),
-                     "--false-alarm-rate", "0.05"]) == 1
+                     "--false-alarm-rate", "0.05", "--novelty-rate", "0.1"]) == 1
     err = capsys.readouterr().err
     assert f"cannot listen on 127.0.0.1:{port}" in err
 
 
+@pytest.mark.filterwarnings("ignore:Degrees of freedom <= 0 for slice:RuntimeWarning")
 def test_check_loads_everything_and_exits(tiny, tmp_path: Path, capsys):
     assert main(["serve", "--check", "--library", str(tiny.lib), "--map", "eha-can-example",
                  "--source", "can:virtual:chk", "--db", str(tmp_path / "c.db"),
-                 "--false-alarm-rate", "0.05", "--log-format", "text"]) == 0
+                 "--false-alarm-rate", "0.05", "--novelty-rate", "0.1", "--log-format", "text"]) == 0
     out = capsys.readouterr().out
     assert "configuration ok (36 library cases" in out and "can:virtual:chk" in out
 
@@ -72,7 +73,7 @@ def test_a_server_process_serves_logs_json_and_stops_on_sigterm(tiny, tmp_path: 
     proc = subprocess.Popen(
         [sys.executable, "-m", "pumpfdi", "serve", "--library", str(tiny.lib),
          "--db", str(tmp_path / "s.db"), "--port", str(port), "--token-file", str(token),
-         "--false-alarm-rate", "0.05"],
+         "--false-alarm-rate", "0.05", "--novelty-rate", "0.1"],
         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=dict(os.environ),
     )
     try:
@@ -94,8 +95,13 @@ def test_a_server_process_serves_logs_json_and_stops_on_sigterm(tiny, tmp_path: 
     finally:
         proc.send_signal(signal.SIGTERM)
         out, err = proc.communicate(timeout=60)
-    assert proc.returncode == 0, err[-2000:]
+    # a graceful stop: uvicorn finishes the shutdown (the monitor drains and the store
+    # closes in it), then re-raises the SIGTERM it caught, so the status is "terminated by
+    # SIGTERM" (143 in a shell), which systemd counts as a clean stop
+    assert proc.returncode in (0, -signal.SIGTERM), err[-2000:]
     lines = [json.loads(x) for x in err.splitlines() if x.startswith("{")]
+    assert lines[-1]["message"].startswith("Finished server process")
+    assert any(x["message"] == "Application shutdown complete." for x in lines)
     assert lines and all({"time", "level", "logger", "message"} <= set(x) for x in lines)
     assert any(x["message"] == "listening" and x["port"] == port for x in lines)
     assert any(x["logger"] == "uvicorn.access" for x in lines)  # access log lines are JSON

@@ -8,7 +8,7 @@ import pytest
 
 from pumpfdi.errors import ConfigError
 from pumpfdi.run import Run
-from pumpfdi.service.windows import WindowSpec, Windower, window_run
+from pumpfdi.service.windows import Windower, WindowSpec, window_run
 
 from .conftest import PROFILE, RATE_HZ, check_samples
 

@@ -3,7 +3,8 @@
 Thin layer over :mod:`pumpfdi.service`: the options become a
 :class:`~pumpfdi.service.config.ServiceConfig`, :func:`~pumpfdi.service.app.create_app`
 builds the app and uvicorn serves it until SIGINT/SIGTERM (then the source stops, waiting
-windows are diagnosed and stored, and the process exits 0). The listening socket is bound
+windows are diagnosed and stored, and uvicorn re-raises the signal it caught: the exit status
+is that of the signal, 143 for SIGTERM, which systemd counts as a clean stop). The listening socket is bound
 before anything else, so a port in use is one error line. Operator's guide: docs/service.md.
 """
 
@@ -62,6 +63,8 @@ def add_parser(sub: Any) -> None:
     p.add_argument("--window-s", type=float, help="length of time windows [s]")
     p.add_argument("--rate-hz", type=float, help="sample rate of windows (default: library's)")
     p.add_argument("--false-alarm-rate", type=float, default=0.01, help="detection rate [-]")
+    p.add_argument("--novelty-rate", type=float, default=0.02,
+                   help="rate of calling a known fault unknown [-]")
     p.add_argument("--replay-speed", default="1", help="replay speed factor, or 'max'")
     p.add_argument("--max-upload-mb", type=float, default=64.0, help="largest upload [MiB]")
     p.add_argument(
@@ -153,6 +156,7 @@ def config_from_args(args: argparse.Namespace) -> Any:
         window_s=args.window_s,
         rate_hz=args.rate_hz,
         false_alarm_rate=args.false_alarm_rate,
+        novelty_rate=args.novelty_rate,
         replay_speed=_speed(args.replay_speed),
         max_upload_bytes=int(args.max_upload_mb * (1 << 20)),
         stale_s=args.stale_s,
@@ -198,7 +202,11 @@ def run(args: argparse.Namespace) -> int:
             svc.store.close()
         return 0
     sock = _bind(config.host, config.port)
-    svc = DiagnosisService(config)
+    try:
+        svc = DiagnosisService(config)
+    except BaseException:
+        sock.close()
+        raise
     app = create_app(config, service=svc)
     server = uvicorn.Server(
         uvicorn.Config(

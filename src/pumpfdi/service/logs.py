@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import json
 import logging
+import sys
 from typing import Any, Final
 
 from pumpfdi.service.state import utc_text
@@ -48,6 +49,21 @@ class JsonFormatter(logging.Formatter):
         return json.dumps(out, default=str)
 
 
+class _Stderr(logging.StreamHandler):  # type: ignore[type-arg]
+    """A stream handler writing to whatever ``sys.stderr`` is at the time of the record."""
+
+    def __init__(self) -> None:
+        super().__init__(sys.stderr)
+
+    @property  # type: ignore[override]
+    def stream(self) -> Any:
+        return sys.stderr
+
+    @stream.setter
+    def stream(self, value: Any) -> None:
+        pass
+
+
 def configure(level: int = logging.INFO, fmt: str = "json") -> dict[str, Any]:
     """Install the formatter on the root logger; the uvicorn ``log_config`` to match.
 
@@ -63,7 +79,7 @@ def configure(level: int = logging.INFO, fmt: str = "json") -> dict[str, Any]:
     dict
         A ``logging.config.dictConfig`` for uvicorn (its loggers propagate to the root).
     """
-    handler = logging.StreamHandler()
+    handler = _Stderr()
     if fmt == "json":
         handler.setFormatter(JsonFormatter())
     else:

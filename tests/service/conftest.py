@@ -106,7 +106,9 @@ def fake() -> FakeEngine:
 
 
 @pytest.fixture(autouse=True)
-def _private_cache(tmp_path_factory: pytest.TempPathFactory, monkeypatch: pytest.MonkeyPatch) -> None:
+def _private_cache(
+    tmp_path_factory: pytest.TempPathFactory, monkeypatch: pytest.MonkeyPatch
+) -> None:
     """Diagnoser fits are cached on disk: in a temporary folder, never the user's home."""
     monkeypatch.setenv("PUMPFDI_CACHE_DIR", str(tmp_path_factory.getbasetemp() / "cache"))
 

@@ -168,7 +168,7 @@ def test_openapi_and_page(api):
 
 
 def test_bearer_token_protects_the_api(tmp_path: Path):
-    client, svc = make(tmp_path, token=TOKEN, host="0.0.0.0")
+    client, _svc = make(tmp_path, token=TOKEN, host="0.0.0.0")
     with client:
         assert client.get("/healthz").status_code == 200  # probes stay open
         assert client.get("/readyz").status_code in (200, 503)
@@ -183,7 +183,7 @@ def test_bearer_token_protects_the_api(tmp_path: Path):
 
 
 def test_readyz_says_what_is_not_ready(tmp_path: Path):
-    client, svc = make(tmp_path)
+    client, _svc = make(tmp_path)
     r = client.get("/readyz")  # not started: no lifespan yet
     assert r.status_code == 503
     checks = r.json()["checks"]

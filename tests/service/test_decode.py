@@ -72,7 +72,7 @@ def test_implausible_values_become_nan_and_are_counted():
     dec.push(0.0, fid, data)
     fid, data = frame("EHA_Thermal", FluidTemp=60.0)
     dec.push(0.1, fid, data)
-    t, v = dec.drain()["temp_fluid_k"]
+    _t, v = dec.drain()["temp_fluid_k"]
     assert math.isnan(v[0]) and v[1] == pytest.approx(333.15)
     assert dec.counts["out_of_range"] == 1 and dec.by_channel["out_of_range"] == {"temp_fluid_k": 1}
 

@@ -53,7 +53,8 @@ def test_a_port_in_use_is_one_line(tiny, capsys):
 def test_check_loads_everything_and_exits(tiny, tmp_path: Path, capsys):
     assert main(["serve", "--check", "--library", str(tiny.lib), "--map", "eha-can-example",
                  "--source", "can:virtual:chk", "--db", str(tmp_path / "c.db"),
-                 "--false-alarm-rate", "0.05", "--novelty-rate", "0.1", "--log-format", "text"]) == 0
+                 "--false-alarm-rate", "0.05", "--novelty-rate", "0.1",
+                 "--log-format", "text"]) == 0
     out = capsys.readouterr().out
     assert "configuration ok (36 library cases" in out and "can:virtual:chk" in out
 
@@ -94,7 +95,7 @@ def test_a_server_process_serves_logs_json_and_stops_on_sigterm(tiny, tmp_path: 
         assert ok.status_code == 200 and ok.json()["monitor"] == "pumpfdi"
     finally:
         proc.send_signal(signal.SIGTERM)
-        out, err = proc.communicate(timeout=60)
+        _out, err = proc.communicate(timeout=60)
     # a graceful stop: uvicorn finishes the shutdown (the monitor drains and the store
     # closes in it), then re-raises the SIGTERM it caught, so the status is "terminated by
     # SIGTERM" (143 in a shell), which systemd counts as a clean stop

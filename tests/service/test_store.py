@@ -55,7 +55,8 @@ def test_paging_and_filters(tmp_path: Path):
     page2 = store.list_diagnoses(limit=3, before_id=page1[-1]["id"])
     assert [r["window"] for r in page1] == [8, 7, 6] and [r["window"] for r in page2] == [5, 4, 3]
     assert [r["window"] for r in store.list_diagnoses(state="faulty")] == [8, 6, 4, 2]
-    assert [r["window"] for r in store.list_diagnoses(since_s=1_000_003.0, until_s=1_000_005.0)] == [4, 3]
+    span = store.list_diagnoses(since_s=1_000_003.0, until_s=1_000_005.0)
+    assert [r["window"] for r in span] == [4, 3]
     assert store.count_diagnoses(kind="window") == 7
 
 

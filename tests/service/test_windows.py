@@ -31,7 +31,6 @@ def test_profile_spec_from_the_knots():
 
 def test_a_check_is_found_where_it_starts():
     t, cols = check_samples(100.0, 0.3)
-    wins = feed(Windower(SPEC), t, cols) + []
     w = Windower(SPEC)
     wins = feed(w, t, cols)
     assert len(wins) == 1

@@ -4,8 +4,9 @@ Thin layer over :mod:`pumpfdi.service`: the options become a
 :class:`~pumpfdi.service.config.ServiceConfig`, :func:`~pumpfdi.service.app.create_app`
 builds the app and uvicorn serves it until SIGINT/SIGTERM (then the source stops, waiting
 windows are diagnosed and stored, and uvicorn re-raises the signal it caught: the exit status
-is that of the signal, 143 for SIGTERM, which systemd counts as a clean stop). The listening socket is bound
-before anything else, so a port in use is one error line. Operator's guide: docs/service.md.
+is that of the signal, 143 for SIGTERM, which systemd counts as a clean stop). The listening
+socket is bound before anything else, so a port in use is one error line. Operator's guide:
+docs/service.md.
 """
 
 from __future__ import annotations

@@ -12,8 +12,9 @@ with ``g_j`` the identity or the logarithm (for positive indicators spanning a w
 leakage fault is a relative change whatever the temperature), ``mu_j`` a polynomial in the
 standardised condition fitted by least squares to the healthy rows, and ``sigma_j`` the healthy
 scatter, modelled as ``log sigma_j^2`` linear in ``c`` (fitted to ``log r^2`` of the healthy
-residuals, bias-corrected by ``E[log chi^2_1] = -1.2704``; the scatter of a decay time constant
-grows with temperature as the decay speeds up). A library built at some temperatures serves a
+residuals, bias-corrected by ``E[log chi^2_1] = -1.2704`` and its level calibrated so that the
+fitted rows' mean ``(r / sigma)^2`` is 1; the scatter of a decay time constant grows with
+temperature as the decay speeds up). A library built at some temperatures serves a
 Run at another: the surrogate interpolates, and its error is measured (:func:`surrogate_error`)
 rather than assumed.
 
@@ -48,9 +49,46 @@ LOG_CHI2_1_MEAN: Final = -(0.5772156649015329 + math.log(2.0))
 LOG_RANGE: Final = 1.5
 
 
-def _design(c: FloatArray, degree: int) -> FloatArray:
-    out: FloatArray = PolynomialFeatures(degree, include_bias=True).fit_transform(c)
+def _design(c: FloatArray, degree: int, max_power: Any = None) -> FloatArray:
+    """Polynomial terms of the standardised condition, without the terms whose power in a
+    condition column exceeds ``max_power`` of that column."""
+    poly = PolynomialFeatures(degree, include_bias=True).fit(c)
+    out: FloatArray = poly.transform(c)
+    if max_power is not None:
+        keep = np.all(poly.powers_ <= np.asarray(max_power)[None, :], axis=1)
+        out = out[:, keep]
     return out
+
+
+#: A gap wider than this fraction of a condition column's range separates two of its levels.
+LEVEL_GAP: Final = 0.05
+
+
+def condition_levels(c: FloatArray) -> npt.NDArray[np.int64]:
+    """Distinct levels of each condition column (a sweep grid has a few; a measured,
+    continuously spread column counts as many as it has rows).
+
+    A polynomial term of power ``p`` in a column is identifiable only with more than ``p``
+    levels: with two charge pressures a square term would be fitted to the measurement noise
+    of the charge within each level and blow up between them.
+
+    Examples
+    --------
+    >>> c = np.array([[0.95, 30.0], [0.9501, 55.0], [1.05, 80.0], [1.0499, 42.0]])
+    >>> condition_levels(c).tolist()
+    [2, 4]
+    """
+    out = []
+    for col in c.T:
+        v = np.sort(col[np.isfinite(col)])
+        span = float(v[-1] - v[0]) if v.size else 0.0
+        if span <= 0.0:
+            out.append(1)
+            continue
+        big = int(np.sum(np.diff(v) > LEVEL_GAP * span))
+        spread_out = big + 1 >= v.size or big == 0
+        out.append(v.size if spread_out else big + 1)
+    return np.asarray(out, dtype=np.int64)
 
 
 def _lstsq(a: FloatArray, y: FloatArray, ridge: float) -> FloatArray:
@@ -102,6 +140,9 @@ class NominalResiduals(TransformerMixin, BaseEstimator):  # type: ignore[misc]
         Floor of sigma per indicator (transformed units). [-]
     degree_ : ndarray of int
         Polynomial degree chosen per indicator. [-]
+    max_power_ : ndarray of int
+        Highest power of each condition column in the polynomial: its number of levels minus
+        one (:func:`condition_levels`). [-]
     cond_min_, cond_max_ : ndarray
         Range of the conditions seen in ``fit`` (the surrogate interpolates inside it).
     """
@@ -170,12 +211,17 @@ class NominalResiduals(TransformerMixin, BaseEstimator):  # type: ignore[misc]
         """
         x = validate_data(self, X, dtype=np.float64, ensure_all_finite="allow-nan")
         self._check_params(x.shape[1])
-        if x.shape[0] < 2:
-            raise ValueError(f"NominalResiduals needs at least 2 healthy rows, got {x.shape[0]}")
         k = self.n_conditions
+        keep = np.isfinite(x[:, :k]).all(axis=1)  # a row without its condition cannot be used
+        if groups is not None:
+            groups = np.asarray(groups)[keep]
+        x = x[keep]
+        if x.shape[0] < 2:
+            raise ValueError(
+                "NominalResiduals needs at least 2 healthy rows with finite conditions, got "
+                f"n_samples={x.shape[0]}"
+            )
         c_raw = x[:, :k]
-        if not np.isfinite(c_raw).all():
-            raise ValueError("the condition columns of the healthy rows must be finite")
         self.cond_mean_ = c_raw.mean(axis=0)
         spread = c_raw.std(axis=0)
         self.cond_scale_ = np.where(spread > 0.0, spread, 1.0)
@@ -194,10 +240,12 @@ class NominalResiduals(TransformerMixin, BaseEstimator):  # type: ignore[misc]
         self.floor_ = np.where(self.log_columns_, 1e-3 * np.nan_to_num(pos_min, nan=1.0), 0.0)
         g = self._g(v)
         c = self._cond(x)
-        a_scale = _design(c, int(self.scale_degree)) if k else np.ones((x.shape[0], 1))
+        self.max_power_ = np.maximum(condition_levels(c_raw) - 1, 0)
+        mp = self.max_power_
+        a_scale = _design(c, int(self.scale_degree), mp) if k else np.ones((x.shape[0], 1))
         degrees = list(range(1, int(self.degree) + 1)) if k else [0]
-        designs = {d: _design(c, d) if k else np.ones((x.shape[0], 1)) for d in degrees}
-        folds = self._folds(x.shape[0], groups)
+        designs = {d: _design(c, d, mp) if k else np.ones((x.shape[0], 1)) for d in degrees}
+        folds = [(tr, inside(c_raw, tr, te)) for tr, te in self._folds(x.shape[0], groups)]
         n_mean = designs[max(degrees)].shape[1]
         self.mean_coef_ = np.zeros((n_mean, n_ind))
         self.scale_coef_ = np.zeros((a_scale.shape[1], n_ind))
@@ -247,6 +295,12 @@ class NominalResiduals(TransformerMixin, BaseEstimator):  # type: ignore[misc]
             lr2 = np.log(np.maximum(r_oof[use] ** 2, floor**2))
             asc = a_scale[use] if use.sum() > a_scale.shape[1] else a_scale[use][:, :1]
             sc = _lstsq(asc, lr2 - LOG_CHI2_1_MEAN, ridge)
+            # calibrate the level: mean(r^2 / sigma^2) = 1 over the fitted rows (the log fit's
+            # chi-square bias correction holds for Gaussian residuals only)
+            sig2 = np.maximum(np.exp(np.clip(asc @ sc, -600.0, 600.0)), floor**2)
+            ratio = float(np.mean(r_oof[use] ** 2 / sig2))
+            if ratio > 0.0 and math.isfinite(ratio):
+                sc[0] += math.log(ratio)
             self.scale_coef_[: sc.size, j] = sc
         return self
 
@@ -257,16 +311,25 @@ class NominalResiduals(TransformerMixin, BaseEstimator):  # type: ignore[misc]
 
         g = np.asarray(groups)
         k = min(5, len(np.unique(g)))
-        return list(GroupKFold(k).split(np.zeros(n), groups=g)) if k >= 2 else []
+        return list(GroupKFold(k).split(np.zeros(n), groups=g)) if k >= MIN_CONDITIONS else []
 
     def _models(self, x: FloatArray) -> tuple[FloatArray, FloatArray]:
+        ok = np.isfinite(x[:, : self.n_conditions]).all(axis=1)
+        if not ok.all():  # rows without a condition get no nominal value
+            n_ind = self.mean_coef_.shape[1]
+            mu_p = np.full((x.shape[0], n_ind), np.nan)
+            sig_p = np.full((x.shape[0], n_ind), np.nan)
+            if ok.any():
+                mu_p[ok], sig_p[ok] = self._models(x[ok])
+            return mu_p, sig_p
         k = self.n_conditions
         c = self._cond(x)
-        a_mean = _design(c, int(self.degree)) if k else np.ones((x.shape[0], 1))
-        a_scale = _design(c, int(self.scale_degree)) if k else np.ones((x.shape[0], 1))
+        mp = self.max_power_
+        a_mean = _design(c, int(self.degree), mp) if k else np.ones((x.shape[0], 1))
+        a_scale = _design(c, int(self.scale_degree), mp) if k else np.ones((x.shape[0], 1))
         mu: FloatArray = a_mean @ self.mean_coef_
         sigma: FloatArray = np.maximum(
-            np.exp(0.5 * (a_scale @ self.scale_coef_)), self.sigma_floor_
+            np.exp(np.clip(0.5 * (a_scale @ self.scale_coef_), -300.0, 300.0)), self.sigma_floor_
         )
         return mu, sigma
 
@@ -323,14 +386,47 @@ class NominalResiduals(TransformerMixin, BaseEstimator):  # type: ignore[misc]
         return tags
 
 
+#: Fewest operating conditions for out-of-condition estimates: a left-out condition's
+#: surrogate is itself fitted out-of-condition on the others (nested), which needs enough of
+#: them (assumed; with fewer, every estimate is in-sample and a Run at a condition the library
+#: lacks meets the surrogate's unmeasured interpolation error).
+MIN_CONDITIONS: Final = 8
+
+
+def inside(cond: FloatArray, train: Any, test: Any) -> Any:
+    """The rows of ``test`` whose condition lies within the range of the ``train`` rows in
+    every condition column (predicting them interpolates; the others would extrapolate)."""
+    if cond.shape[1] == 0:
+        return test
+    lo, hi = cond[train].min(axis=0), cond[train].max(axis=0)
+    tol = 1e-9 * np.maximum(np.abs(hi), 1.0)
+    ok = np.all((cond[test] >= lo - tol) & (cond[test] <= hi + tol), axis=1)
+    return test[ok]
+
+
+def condition_folds(groups: Any) -> list[tuple[Any, Any]]:
+    """Folds that leave whole conditions out: one at a time up to 30 conditions
+    (``LeaveOneGroupOut``), else 10 folds (``GroupKFold``). Empty below :data:`MIN_CONDITIONS`."""
+    from sklearn.model_selection import GroupKFold, LeaveOneGroupOut
+
+    g = np.asarray(groups)
+    n = len(np.unique(g))
+    if n < MIN_CONDITIONS:
+        return []
+    split = LeaveOneGroupOut() if n <= 30 else GroupKFold(10)
+    return list(split.split(np.zeros(len(g)), groups=g))
+
+
 def surrogate_error(
     X: Any, groups: Any, estimator: NominalResiduals, n_splits: int = 5
 ) -> dict[str, FloatArray]:
     """Out-of-condition error of the nominal surrogate, against the healthy scatter.
 
     Each group (an operating condition with its noise seeds) is predicted by a surrogate
-    fitted without it (``GroupKFold``), so the error is that of interpolating to an unseen
-    condition, the situation of a diagnosed Run.
+    fitted without it (:func:`condition_folds`), so the error is that of interpolating to an
+    unseen condition, the situation of a diagnosed Run (NaN with fewer than
+    :data:`MIN_CONDITIONS` conditions, and for a condition outside the range of the others:
+    leaving it out would measure extrapolation).
 
     Parameters
     ----------
@@ -341,7 +437,7 @@ def surrogate_error(
     estimator : NominalResiduals
         Unfitted surrogate (cloned per fold).
     n_splits : int
-        Folds (at most the number of groups). [-]
+        Unused (kept for call compatibility). [-]
 
     Returns
     -------
@@ -353,14 +449,15 @@ def surrogate_error(
         surrogate and scatter model are right) [-].
     """
     from sklearn.base import clone
-    from sklearn.model_selection import GroupKFold
 
     x = np.asarray(X, dtype=np.float64)
     g = np.asarray(groups)
-    k = min(n_splits, len(np.unique(g)))
     z = np.full((x.shape[0], x.shape[1] - estimator.n_conditions), np.nan)
-    for train, test in GroupKFold(k).split(x, groups=g):
-        z[test] = clone(estimator).fit(x[train], groups=g[train]).transform(x[test])
+    cond = x[:, : estimator.n_conditions]
+    for train, test in condition_folds(g):
+        test = inside(cond, train, test)  # a left-out edge condition would extrapolate
+        if test.size:
+            z[test] = clone(estimator).fit(x[train], groups=g[train]).transform(x[test])
     bias = []
     for j in range(z.shape[1]):
         means, counts = [], []
@@ -373,6 +470,8 @@ def surrogate_error(
         m, n = np.asarray(means), np.asarray(counts)
         # the mean of n unit-variance residuals carries 1/n of noise variance: remove it
         bias.append(math.sqrt(max(float(np.mean(m**2 - 1.0 / n)), 0.0)) if m.size else math.nan)
-    with np.errstate(invalid="ignore"):
-        z_std = np.nanstd(z, axis=0)
+    n_ok = np.isfinite(z).sum(axis=0)
+    z_std = np.full(z.shape[1], np.nan)
+    for col in np.flatnonzero(n_ok >= 2):
+        z_std[col] = float(np.std(z[np.isfinite(z[:, col]), col]))
     return {"z_oof": z, "bias": np.asarray(bias), "z_std": z_std}

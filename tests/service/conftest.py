@@ -4,8 +4,8 @@ Two kinds of diagnosis stand behind the Monitor here:
 
 - :class:`FakeEngine` (fast, most tests): a stand-in with the DiagnosisEngine interface whose
   answer is known by construction: the window's mean ``p_a_pa`` divided by 1e7 is the
-  severity of fault ``plate`` (of ``bearing``, from ``p_b_pa``, when that channel is there;
-  ``faulty`` above 0.1). It tests windows, threads, storage,
+  severity of fault ``plate`` (of ``bearing``, ``q_drain_m3_s`` / 1e-3, when that channel is
+  there; ``faulty`` above 0.1). It tests windows, threads, storage,
   API and faults of the service, not the diagnosis;
 - the real diagnosis on a tiny library (``tiny`` fixture, built once per session: 3 faults at
   2 severities, 2 temperatures, 12 healthy seeds per temperature, 36 pre-flight cases, as
@@ -74,8 +74,10 @@ class FakeEngine:
             time.sleep(self.delay_s)
         if "p_a_pa" not in run.data.columns:
             raise InputError("the run gives no operating condition (needs p_a_pa)")
-        fault = "bearing" if "p_b_pa" in run.data.columns else "plate"
-        sev = float(np.nanmean(run["p_b_pa" if fault == "bearing" else "p_a_pa"])) / 1e7
+        if "q_drain_m3_s" in run.data.columns:
+            fault, sev = "bearing", float(np.nanmean(run["q_drain_m3_s"])) / 1e-3
+        else:
+            fault, sev = "plate", float(np.nanmean(run["p_a_pa"])) / 1e7
         faulty = sev > 0.1
         cands = (Candidate(fault, 0.9, sev, (max(sev - 0.1, 0.0), min(sev + 0.1, 1.0))),)
         return Diagnosis(

@@ -36,7 +36,7 @@ def fly(mon: Monitor, severities: np.ndarray, fault: str) -> None:
     for k, sev in enumerate(severities):
         t, cols = check_samples(100.0 + 2.0 * k, float(sev))
         if fault == "bearing":
-            cols["p_b_pa"] = cols["p_a_pa"]  # the fake engine's bearing channel
+            cols["q_drain_m3_s"] = np.full(t.size, float(sev) * 1e-3)  # the fake's bearing channel
         mon.feed_arrays(t, cols)
     mon.flush()
     assert mon.wait_idle(30)

@@ -226,3 +226,9 @@ def test_time_windows_and_trends(fake):
     # 0.2 + 0.05 (f - 1) reaches 1 at flight 17: 11 flights after the sixth (a window holds
     # both its ends, so each mean has 1/501 of the next window's value: +-0.005 flights)
     assert prog["status"] == "ok" and prog["remaining"] == pytest.approx(11.0, abs=0.01)
+
+
+def test_monitor_is_public_api():
+    import pumpfdi
+
+    assert pumpfdi.Monitor is Monitor and pumpfdi.HealthState is HealthState

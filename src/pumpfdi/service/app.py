@@ -285,6 +285,7 @@ class DiagnosisService:
             d = self.engine.diagnose(run).to_dict()
             took = time.perf_counter() - t0
         except PumpfdiError as exc:  # name the upload, not the temporary file
+            _collect_leaked_files()
             raise type(exc)(str(exc).replace(str(path), name)) from None
         finally:
             self._upload_slot.release()
@@ -644,6 +645,21 @@ def _multipart_file(body: Path, content_type: str, folder: Path) -> tuple[str, P
             dst.write(chunk)
     f.close()
     return name, out
+
+
+def _collect_leaked_files() -> None:
+    """Close files a failed log reader left open, now and quietly.
+
+    python-can's readers open the file in their constructor and do not close it when the
+    header is bad; left to the garbage collector, each such upload would later print a
+    ResourceWarning from an unrelated place.
+    """
+    import gc
+    import warnings
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", ResourceWarning)
+        gc.collect()
 
 
 def _jsonable(value: Any) -> Any:

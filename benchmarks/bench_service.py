@@ -15,13 +15,16 @@ Phases (each prints one JSON line; ``benchmarks/RESULTS.md`` "Service" records t
 - ``memory``: RSS over an accelerated replay of ``--hours`` of bus time (a check every 10 s:
   the 0.5 s check at 20 kHz, then rest samples at 100 Hz), fed as fast as the diagnosis
   goes (backpressure), RSS every 30 checks: first, last, max;
+- ``fleet``: one pump whose distribution plate wears linearly (0.04 severity per flight),
+  one simulated pre-flight check per flight at varied fluid temperatures, diagnosed by the
+  shipped library through the Monitor: the prognosis against the known crossing;
 - ``http``: requests/s on ``/v1/state`` under 50 concurrent loopback connections (wrk from
   Debian when installed, else an asyncio httpx2 client), against ``/healthz`` of the same
   server as baseline; plus the time to build the state document uncached.
 
 Run (not part of the test suite)::
 
-    .venv/bin/python benchmarks/bench_service.py [--phases frames,latency,memory,http]
+    .venv/bin/python benchmarks/bench_service.py [--phases frames,latency,memory,http,fleet]
         [--rates 5000,10000,20000] [--seconds 20] [--hours 1]
 """
 
@@ -308,6 +311,41 @@ def phase_http(args: argparse.Namespace, folder: Path) -> None:
     print(json.dumps(res), flush=True)
 
 
+def phase_fleet(args: argparse.Namespace, folder: Path) -> None:
+    """A pump whose distribution plate wears linearly, one pre-flight check per flight,
+    diagnosed by the shipped library through the Monitor: the prognosis against the truth."""
+    import numpy as np
+
+    import pumpfdi
+    from pumpfdi.faults import FaultInstance, apply_faults, fault_records
+    from pumpfdi.service import Monitor
+
+    specs = pumpfdi.load_faults()
+    pump = pumpfdi.load_pump("eha-mbd7")
+    s0, rate = 0.2, 0.04  # severity at flight 0 and per flight: 1 is reached at flight 20
+    mon = Monitor(LIBRARY, name="bench-fleet", store=f"sqlite:///{folder / 'fleet.db'}",
+                  backpressure=True).start()
+    rows = []
+    for k in range(1, args.flights + 1):
+        sev = s0 + rate * k
+        inst = [FaultInstance(specs["distribution_plate_wear"], sev)]
+        temp = 273.15 + 40.0 + 10.0 * np.sin(k)  # the fleet flies at varied fluid temperatures
+        run = pumpfdi.simulate(apply_faults(pump, inst), "preflight", temp_k=temp, seed=500 + k,
+                               faults=fault_records(inst))
+        mon.feed_run(run, offset_s=k * 10.0)
+        mon.flush()
+        mon.wait_idle(120)
+        last = mon.last
+        rows.append([k, round(sev, 3), last.state, last.top_fault,
+                     round(last.health.get("severity:distribution_plate_wear", float("nan")), 3)])
+    prog = mon.trends().get("severity:distribution_plate_wear", {}).get("prognosis", {})
+    mon.stop()
+    true_left = (1.0 - s0) / rate - args.flights
+    print(json.dumps({"phase": "fleet", "flights": args.flights, "true_remaining": true_left,
+                      "prognosis": prog.get("flights"), "rows": rows, "load": load()}),
+          flush=True)
+
+
 def main() -> None:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--phases", default="frames,latency,memory,http")
@@ -316,11 +354,12 @@ def main() -> None:
     p.add_argument("--checks", type=int, default=40)
     p.add_argument("--hours", type=float, default=1.0)
     p.add_argument("--http-seconds", type=float, default=10.0)
+    p.add_argument("--flights", type=int, default=10)
     args = p.parse_args()
     with tempfile.TemporaryDirectory(prefix="pumpfdi-bench-service-") as tmp:
         for ph in args.phases.split(","):
             {"frames": phase_frames, "latency": phase_latency, "memory": phase_memory,
-             "http": phase_http}[ph](args, Path(tmp))
+             "http": phase_http, "fleet": phase_fleet}[ph](args, Path(tmp))
 
 
 if __name__ == "__main__":

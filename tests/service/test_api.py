@@ -28,6 +28,7 @@ def make(tmp_path: Path, **kw) -> tuple[TestClient, DiagnosisService]:
 
 
 def feed(svc: DiagnosisService, sevs: list[float], t0: float = 100.0) -> None:
+    svc.monitor.backpressure = True  # fed faster than real time: wait for the worker, drop none
     for i, s in enumerate(sevs):
         t, cols = check_samples(t0 + i, s)
         svc.monitor.feed_arrays(t, cols)

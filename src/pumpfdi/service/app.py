@@ -154,6 +154,7 @@ class DiagnosisService:
         self._starting: threading.Thread | None = None
         self._start_error: str | None = None
         self._state_cache: tuple[float, dict[str, Any]] | None = None
+        self._state_bytes: tuple[dict[str, Any], bytes] | None = None
         self._cache_lock = threading.Lock()
         if not config.loopback and not config.token:
             log.warning(
@@ -264,7 +265,22 @@ class DiagnosisService:
         }
         with self._cache_lock:
             self._state_cache = (now, doc)
+            self._state_bytes = None
         return doc
+
+    def state_json(self) -> bytes:
+        """The ``/v1/state`` document as JSON bytes (cached with the document)."""
+        import json
+
+        doc = self.state()
+        with self._cache_lock:
+            cached = self._state_bytes
+            if cached is not None and cached[0] is doc:
+                return cached[1]
+        data = json.dumps(_jsonable(doc), allow_nan=False, default=str).encode()
+        with self._cache_lock:
+            self._state_bytes = (doc, data)
+        return data
 
     # ------------------------------------------------------------------ uploads
     def diagnose_file(self, path: Path, name: str, map_: str | None = None) -> dict[str, Any]:
@@ -460,7 +476,7 @@ def create_app(
         return JSONResponse({"error": f"internal error ({one_line(exc)})"}, status_code=500)
 
     @app.get("/healthz", tags=["operations"], summary="Liveness")
-    def healthz() -> dict[str, Any]:
+    async def healthz() -> dict[str, Any]:
         return {"status": "ok", "uptime_s": time.time() - svc.started_s, "version": __version__}
 
     @app.get("/readyz", tags=["operations"], summary="Readiness: library, source, data, store")
@@ -474,8 +490,10 @@ def create_app(
         dependencies=protected,
         summary="Current health state, counters and trends",
     )
-    def state() -> JSONResponse:
-        return JSONResponse(_jsonable(svc.state()))
+    async def state() -> Response:
+        # the document is rebuilt at most every STATE_CACHE_S (a few ms, under the monitor's
+        # short locks): served from the event loop without a thread hop
+        return Response(svc.state_json(), media_type="application/json")
 
     @app.get(
         "/v1/diagnoses",

@@ -5,7 +5,9 @@ One diagnosed window gives these indices (all dimensionless):
 ``anomaly``
     ``sqrt(d^2 / threshold)`` of the detector (:mod:`pumpfdi.diagnosis.detect`: ``d^2`` the
     squared Mahalanobis distance of the residuals from the healthy library runs, the
-    threshold set by the false-alarm rate): 1 is where the detector alarms. The square root
+    threshold its conformal threshold at the false-alarm rate): 1 is where the Mahalanobis
+    test alone alarms (the diagnosis also combines it with the classifier's p-value, so the
+    healthy/faulty decision is the diagnosis', not this index's). The square root
     makes it a distance, which grows in proportion to the residuals; residuals grow in
     proportion to a small parameter drift (first-order sensitivity), so a linearly drifting
     fault gives a roughly linear anomaly index (assumed: it bends once the residuals saturate).

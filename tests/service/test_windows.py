@@ -77,6 +77,18 @@ def test_reversal_inside_a_check_is_not_a_new_start_and_two_checks_give_two_wind
     assert [round(w.t_start_s, 6) for w in wins] == [10.0, 12.0]
 
 
+def test_recordings_that_begin_on_the_ramp_are_each_found_after_a_flush():
+    # each file holds one check from its profile's time 0 (no rest before the ramp), as a
+    # simulated run or a recorder started by the check does; the end of a file is a flush
+    w = Windower(SPEC)
+    starts = []
+    for k in range(3):
+        t, cols = check_samples(10.0 * k, 0.3, rest_s=0.0)
+        starts += [x.t_start_s for x in feed(w, t, cols)]
+        starts += [x.t_start_s for x in w.flush()]
+    assert starts == pytest.approx([0.0, 10.0, 20.0], abs=1e-9)
+
+
 def test_time_windows_are_consecutive():
     t = np.arange(0, 3500) / RATE_HZ
     wins = feed(Windower(WindowSpec.fixed(1.0)), t, {"p_a_pa": t})

@@ -529,6 +529,9 @@ class Windower:
     def flush(self) -> list[Window]:
         """Close the open window at the end of input (when it is :data:`COMPLETE`).
 
+        What follows is a new recording (the next file of a folder): like a fresh stream, it
+        counts as rested when it begins at rest.
+
         Returns
         -------
         list of Window
@@ -546,6 +549,7 @@ class Windower:
             self._window = None
         self._rest_since = None
         self._armed = False
+        self._fresh = True  # the next input is a new recording: beginning at rest counts
         self._trim()
         return closed
 

@@ -4,6 +4,7 @@ Layout of a library folder ``LIB``::
 
     LIB/manifest.json                         what made it (see build.build_library)
     LIB/failures.jsonl                        one JSON line per failed case (appended live)
+    LIB/.build.lock                           only while a build runs: who holds the folder
     LIB/data/fault_mode=<mode>/part-*.parquet one row per case (indicators + case columns)
     LIB/runs/fault_mode=<mode>/<key>.parquet  the Runs' time series (only with keep_runs)
 
@@ -12,26 +13,43 @@ temporary name, then a rename), so an interrupted sweep keeps every finished cas
 sweep completes, :func:`compact` rewrites each partition as one file sorted in design order
 (small in git, and the same files whether or not the build was resumed). Reading uses
 ``pyarrow.dataset`` with hive partitioning; rows are unique by ``case_key``.
+
+Every file is written through :func:`pumpfdi.atomic.atomic_output` (a full disk is one
+:class:`~pumpfdi.errors.OutputError` line and the previous file is kept). A build holds
+:func:`build_lock` on its folder (``flock``, released by the kernel however the build ends), so a
+second build into the same folder stops at once with a message naming the holder; a failure
+record cut short by a killed build is skipped with a warning, and the next append starts on a
+fresh line.
 """
 
 from __future__ import annotations
 
+import contextlib
 import hashlib
 import json
+import logging
 import os
-from collections.abc import Iterable, Mapping, Sequence
+import re
+import socket
+import sys
+from collections.abc import Iterable, Iterator, Mapping, Sequence
 from dataclasses import dataclass
+from datetime import UTC, datetime
 from pathlib import Path
 from typing import Any, Final
 
 import pandas as pd
 
-from pumpfdi.errors import InputError
+from pumpfdi.atomic import atomic_output, output_error
+from pumpfdi.errors import ConfigError, InputError
+
+log = logging.getLogger(__name__)
 
 MANIFEST: Final = "manifest.json"
 FAILURES: Final = "failures.jsonl"
 DATA: Final = "data"
 RUNS: Final = "runs"
+LOCK: Final = ".build.lock"
 #: Manifest fields that hold wall-clock information (ignored when libraries are compared).
 WALL_CLOCK_FIELDS: Final = ("created_utc", "updated_utc", "stats")
 #: Row columns that hold wall-clock information.
@@ -59,9 +77,8 @@ class Library:
 
 def _atomic_bytes(path: Path, payload: bytes) -> None:
     path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f".{path.name}.tmp{os.getpid()}")
-    tmp.write_bytes(payload)
-    os.replace(tmp, path)
+    with atomic_output(path) as tmp:
+        tmp.write_bytes(payload)
 
 
 def write_json(path: Path, data: Mapping[str, Any]) -> None:
@@ -81,9 +98,9 @@ def _write_parquet(df: pd.DataFrame, path: Path) -> None:
 
     table = pa.Table.from_pandas(df, preserve_index=False).replace_schema_metadata(None)
     path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f".{path.name}.tmp{os.getpid()}")
-    pq.write_table(table, tmp, compression="zstd", write_statistics=False)
-    os.replace(tmp, path)
+    # not fsynced: a part lost to a power cut is found damaged (or missing) and its cases rerun
+    with atomic_output(path, durable=False) as tmp:
+        pq.write_table(table, tmp, compression="zstd", write_statistics=False)
 
 
 def write_part(lib: Path, rows: Sequence[Mapping[str, Any]]) -> list[Path]:
@@ -112,10 +129,40 @@ def write_part(lib: Path, rows: Sequence[Mapping[str, Any]]) -> list[Path]:
     return out
 
 
+def _part_files(lib: Path) -> list[Path]:
+    """The dataset's part files (not the hidden temporary files of a write in progress)."""
+    folder = lib / DATA
+    if not folder.is_dir():
+        return []
+    return sorted(f for f in folder.glob("fault_mode=*/*.parquet") if not f.name.startswith("."))
+
+
+#: Temporary files of :func:`pumpfdi.atomic.atomic_output` (and of older pumpfdi versions).
+_TEMP: Final = re.compile(r"^\..+\.(?:[0-9a-f]{8}\.tmp.*|tmp\d+)$")
+
+
+def remove_stale_temporaries(lib: Path) -> int:
+    """Delete temporary files left in a library by a build that was killed mid-write.
+
+    Call only with :func:`build_lock` held (no other writer can be using them).
+
+    Returns
+    -------
+    int
+        Files removed. [-]
+    """
+    removed = 0
+    for f in lib.rglob(".*"):
+        if f.is_file() and _TEMP.match(f.name):
+            f.unlink(missing_ok=True)
+            removed += 1
+    return removed
+
+
 def read_table(lib: Path) -> pd.DataFrame:
     """All rows of a library's dataset (empty frame when there are none), unique by key."""
     folder = lib / DATA
-    files = sorted(folder.glob("fault_mode=*/*.parquet")) if folder.is_dir() else []
+    files = _part_files(lib)
     if not files:
         return pd.DataFrame({"case_key": pd.Series(dtype=str), "fault_mode": pd.Series(dtype=str)})
     import pyarrow.dataset as ds
@@ -133,11 +180,47 @@ def read_table(lib: Path) -> pd.DataFrame:
                              partition_base_dir=str(folder), schema=schema)  # fmt: skip
         df = dataset.to_table().to_pandas()
     except (OSError, ValueError) as exc:  # pyarrow raises ArrowInvalid (a ValueError)
-        raise InputError(f"{folder}: cannot read the signature dataset ({exc})") from exc
+        bad = damaged_parts(lib)
+        what = f"{bad[0][0]}: damaged part file ({bad[0][1]})" if bad else f"{folder}: {exc}"
+        raise InputError(f"cannot read the signature dataset: {what}") from exc
     df["fault_mode"] = df["fault_mode"].astype(str)
     df = df.drop_duplicates("case_key", keep="last")
     out: pd.DataFrame = df.sort_values("case_key", kind="stable").reset_index(drop=True)
     return out
+
+
+def damaged_parts(lib: Path) -> list[tuple[Path, str]]:
+    """Part files that cannot be read whole, with the reason (a few kB each: cheap)."""
+    import pyarrow.parquet as pq
+
+    out = []
+    for f in _part_files(lib):
+        try:
+            pq.read_table(f)
+        except (OSError, ValueError) as exc:
+            out.append((f, str(exc).splitlines()[0] if str(exc) else type(exc).__name__))
+    return out
+
+
+def set_aside_damaged(lib: Path) -> list[Path]:
+    """Rename damaged part files to ``*.damaged`` (their cases then count as not done).
+
+    Call only with :func:`build_lock` held. The files are kept for inspection, outside the
+    dataset; a resumed build runs their cases again.
+
+    Returns
+    -------
+    list of Path
+        The new names.
+    """
+    moved = []
+    for f, reason in damaged_parts(lib):
+        target = f.with_name(f.name + ".damaged")
+        os.replace(f, target)
+        log.warning("%s: unreadable (%s); set aside as %s, its cases run again", f, reason,
+                    target.name)  # fmt: skip
+        moved.append(target)
+    return moved
 
 
 def done_keys(lib: Path) -> set[str]:
@@ -146,24 +229,172 @@ def done_keys(lib: Path) -> set[str]:
 
 
 def append_failures(lib: Path, failures: Iterable[Mapping[str, Any]]) -> None:
-    """Append failure records to ``failures.jsonl``."""
+    """Append failure records to ``failures.jsonl`` (one ``write`` per call, then fsync).
+
+    A last line cut short by a killed build is ended first, so the new records are whole lines.
+
+    Raises
+    ------
+    OutputError
+        The file cannot be written (full disk, no permission).
+    """
     lib.mkdir(parents=True, exist_ok=True)
-    with (lib / FAILURES).open("a", encoding="utf-8") as fh:
-        for f in failures:
-            fh.write(json.dumps(dict(f), sort_keys=True) + "\n")
+    path = lib / FAILURES
+    text = "".join(json.dumps(dict(f), sort_keys=True) + "\n" for f in failures)
+    try:
+        with path.open("a+b") as fh:
+            if fh.tell() > 0:
+                fh.seek(-1, os.SEEK_END)
+                if fh.read(1) != b"\n":
+                    text = "\n" + text
+            fh.write(text.encode("utf-8"))
+            fh.flush()
+            os.fsync(fh.fileno())
+    except OSError as exc:
+        raise output_error(path, exc) from exc
 
 
 def read_failures(lib: Path) -> dict[str, dict[str, Any]]:
-    """Failure records by case key (the last record of a key wins)."""
+    """Failure records by case key (the last record of a key wins).
+
+    A line that is not a whole JSON record (cut short when a build was killed mid-write, or
+    edited by hand) is skipped with a warning naming the file and line: its case has no row,
+    so a resumed build simply runs it again.
+    """
     path = lib / FAILURES
     if not path.is_file():
         return {}
     out = {}
-    for line in path.read_text(encoding="utf-8").splitlines():
-        if line.strip():
+    try:
+        text = path.read_bytes().decode("utf-8", errors="replace")
+    except OSError as exc:
+        raise InputError(f"{path}: cannot read ({exc.strerror or exc})") from exc
+    for number, line in enumerate(text.splitlines(), start=1):
+        if not line.strip():
+            continue
+        try:
             rec = json.loads(line)
-            out[str(rec["case_key"])] = rec
+            key = str(rec["case_key"])
+        except (ValueError, KeyError, TypeError):
+            log.warning("%s: line %d is not a whole failure record; skipped", path, number)
+            continue
+        out[key] = rec
     return out
+
+
+def _holder_text(lock: Path) -> str:
+    try:
+        info = json.loads(lock.read_text(encoding="utf-8"))
+        return f"pid {info['pid']} on {info['host']} since {info['started_utc']}: {info['command']}"
+    except (OSError, ValueError, KeyError, TypeError):
+        return "holder unknown"
+
+
+def _try_lock(fd: int, kind: int, tries: int = 20) -> bool | None:
+    """``flock`` without waiting for a build, but past a reader's brief shared lock (~1 s).
+
+    ``None`` when the file system does not support locks (some network or FUSE mounts).
+    """
+    import errno
+    import fcntl
+    import time
+
+    for attempt in range(tries):
+        try:
+            fcntl.flock(fd, kind | fcntl.LOCK_NB)
+            return True
+        except BlockingIOError:
+            if attempt + 1 < tries:
+                time.sleep(0.05)
+        except OSError as exc:
+            if exc.errno in (errno.ENOLCK, errno.EOPNOTSUPP, errno.ENOSYS, errno.EINVAL):
+                return None
+            raise
+    return False
+
+
+@contextlib.contextmanager
+def build_lock(lib: Path) -> Iterator[None]:
+    """Hold the exclusive build lock of a library folder for the block.
+
+    The lock is ``flock`` on ``LIB/.build.lock``, which records who holds it (pid, host, start
+    time, command); the kernel releases it when the holder exits, however it exits (also on
+    ``kill -9``), and the file is removed on a normal release.
+
+    Raises
+    ------
+    ConfigError
+        Another build holds the folder (the message names it).
+    OutputError
+        The lock file cannot be created (read-only folder, full disk).
+    """
+    import fcntl
+
+    path = lib / LOCK
+    while True:
+        try:
+            fd = os.open(path, os.O_RDWR | os.O_CREAT, 0o644)
+        except OSError as exc:
+            raise output_error(path, exc) from exc
+        locked = _try_lock(fd, fcntl.LOCK_EX)
+        if locked is None:
+            os.close(fd)
+            log.warning(
+                "%s: this file system does not support locks; a second build into the same "
+                "folder would not be detected",
+                lib,
+            )
+            yield
+            return
+        if not locked:
+            os.close(fd)
+            raise ConfigError(
+                f"{lib}: another build is running into this folder ({_holder_text(path)}); "
+                "wait for it to finish or stop it"
+            ) from None
+        try:  # the holder before us may have removed the file after we opened it: retry
+            same = os.fstat(fd).st_ino == os.stat(path).st_ino
+        except FileNotFoundError:
+            same = False
+        if same:
+            break
+        os.close(fd)
+    try:
+        info = {
+            "pid": os.getpid(),
+            "host": socket.gethostname(),
+            "started_utc": datetime.now(UTC).strftime("%Y-%m-%dT%H:%M:%SZ"),
+            "command": " ".join(["pumpfdi", *sys.argv[1:]]) if sys.argv else "python",
+        }
+        try:
+            os.ftruncate(fd, 0)
+            os.write(fd, (json.dumps(info) + "\n").encode())
+        except OSError as exc:
+            raise output_error(path, exc) from exc
+        yield
+    finally:
+        with contextlib.suppress(OSError):
+            path.unlink()  # while still locked: a waiting opener retries on the new file
+        with contextlib.suppress(OSError):
+            fcntl.flock(fd, fcntl.LOCK_UN)  # also for copies of the fd in forked children
+        os.close(fd)
+
+
+def lock_holder(lib: Path) -> str | None:
+    """Who holds the build lock of a folder (``None`` when no build is running into it)."""
+    import fcntl
+
+    path = Path(lib) / LOCK
+    try:
+        fd = os.open(path, os.O_RDONLY)
+    except OSError:
+        return None
+    try:
+        if _try_lock(fd, fcntl.LOCK_SH, tries=1) is False:
+            return _holder_text(path)
+    finally:
+        os.close(fd)
+    return None
 
 
 def compact(lib: Path, keys_in_order: Sequence[str], keep_measured: bool = False) -> int:
@@ -197,7 +428,7 @@ def compact(lib: Path, keys_in_order: Sequence[str], keep_measured: bool = False
     df = df[keep].copy()
     df["_order"] = df["case_key"].map(order)
     df = df.sort_values("_order").drop(columns="_order")
-    old = sorted((lib / DATA).glob("fault_mode=*/*.parquet"))
+    old = _part_files(lib)
     written = set()
     for mode, part in df.groupby("fault_mode", sort=True):
         path = lib / DATA / f"fault_mode={mode}" / "part-0.parquet"
@@ -276,9 +507,18 @@ def summary(library: Library) -> str:
     m = library.manifest
     t = library.table
     d = m["design"]
+    status = str(m.get("status", "?"))
+    if status == "running":
+        holder = lock_holder(library.path)
+        status = (
+            f"running ({holder})"
+            if holder is not None
+            else "interrupted (the build that was running stopped without closing the "
+            "library; run it again to resume)"
+        )
     lines = [
         f"library {library.path}",
-        f"  status: {m.get('status', '?')}; {len(t)} of {m.get('n_cases', '?')} cases done, "
+        f"  status: {status}; {len(t)} of {m.get('n_cases', '?')} cases done, "
         f"{len(m.get('failures', []))} failed",
         f"  pump: {m.get('pump_id')} (params hash {str(m.get('params_hash', ''))[:12]})",
         f"  profile: {m.get('profile', {}).get('id')} ({m.get('profile', {}).get('duration_s')} s)",

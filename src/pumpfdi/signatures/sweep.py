@@ -65,6 +65,7 @@ from typing import Any, Final
 from pumpfdi._version import __version__
 from pumpfdi.errors import ConfigError, where
 from pumpfdi.params.keys import split_edge
+from pumpfdi.tomlio import read_toml
 from pumpfdi.units import to_si
 
 #: Condition keys (SI) a sweep may vary, and the simulate() keyword each one sets.
@@ -89,6 +90,7 @@ _SWEEP_KEYS: Final = {
     "sample_rate_hz",
     "sensors",
     "rtol",
+    "vibration",
     "nominal_seeds",
     "features",
 }
@@ -124,6 +126,9 @@ class SweepDesign:
         Integrator relative tolerance. [-]
     faults_dir : str or None
         Fault-definition folder; ``None`` is the shipped ``faults/``.
+    vibration : bool
+        Add the vibroacoustic chain (``pumpfdi.vibro.add_vibration``) to every Run, so that
+        the vibration indicators (and the bearing-defect faults) enter the library.
     nominal_seeds : tuple of int
         Seeds of the nominal (healthy) cases; empty means ``seeds``. [-]
     scopes : dict
@@ -144,6 +149,7 @@ class SweepDesign:
     sensors: str = "typical"
     rtol: float = 1e-4
     faults_dir: str | None = None
+    vibration: bool = False
     nominal_seeds: tuple[int, ...] = ()
     scopes: dict[str, tuple[dict[str, int | str], ...]] = field(default_factory=dict)
     features: tuple[str, ...] = ()
@@ -159,6 +165,10 @@ class SweepDesign:
             seeds = getattr(self, name)
             if len(set(seeds)) != len(seeds):
                 raise ConfigError(f"sweep.{name}: repeated seed in {list(seeds)}")
+            if any(not isinstance(x, int) or isinstance(x, bool) or x < 0 for x in seeds):
+                raise ConfigError(f"sweep.{name}: seeds must be integers >= 0, got {list(seeds)}")
+        if len(set(self.faults)) != len(self.faults):  # would run every case twice
+            raise ConfigError(f"sweep.faults: repeated fault in {list(self.faults)}")
         for fid, variants in self.scopes.items():
             if not variants or not all(isinstance(v, dict) and v for v in variants):
                 raise ConfigError(f"scopes.{fid}: a non-empty list of scope tables is required")
@@ -312,7 +322,7 @@ def load_design(path: str | Path, **overrides: Any) -> SweepDesign:
     """
     p = Path(path)
     try:
-        data = tomllib.loads(p.read_text(encoding="utf-8"))
+        data = read_toml(p)
     except OSError as exc:
         raise ConfigError(f"{p}: cannot read sweep design ({exc.strerror or exc})") from exc
     except tomllib.TOMLDecodeError as exc:
@@ -337,7 +347,7 @@ def load_design(path: str | Path, **overrides: Any) -> SweepDesign:
                 kw[key] = seed_list(value, f"{p}: sweep.{key}")
             elif key in ("sample_rate_hz", "rtol"):
                 kw[key] = float(value)
-            elif key == "pairs":
+            elif key in ("pairs", "vibration"):
                 kw[key] = bool(value)
             else:
                 kw[key] = str(value)
@@ -355,6 +365,10 @@ def load_design(path: str | Path, **overrides: Any) -> SweepDesign:
         raise ConfigError(f"{p}: {exc}") from None
 
 
+#: Most noise seeds one design may ask for (a count beyond it is taken for a typo). [-]
+MAX_SEEDS: Final = 100_000
+
+
 def seed_list(value: Any, what: str = "seeds") -> tuple[int, ...]:
     """Seeds from a count ``N`` (seeds 0..N-1) or an explicit list.
 
@@ -368,6 +382,8 @@ def seed_list(value: Any, what: str = "seeds") -> tuple[int, ...]:
     if isinstance(value, int):
         if value < 1:
             raise ConfigError(f"{what}: the count must be >= 1, got {value}")
+        if value > MAX_SEEDS:  # a typo must not allocate gigabytes before anything runs
+            raise ConfigError(f"{what}: {value} seeds is more than {MAX_SEEDS} (a typo?)")
         return tuple(range(value))
     if isinstance(value, list) and value and all(isinstance(v, int) for v in value):
         return tuple(int(v) for v in value)
@@ -461,6 +477,7 @@ _RESULT_SOURCES: Final = (
     "faults",
     "run.py",
     "signatures/indicators.py",
+    "vibro",
     "analysis",
     "signatures/registry.py",
 )
@@ -527,7 +544,8 @@ def case_key(
         "condition": dict(sorted(case.condition.items())),
         "seed": case.seed,
         "profile": {k: v for k, v in profile.items() if k != "source"},
-        "settings": [design.sample_rate_hz, design.sensors, design.rtol],
+        "settings": [design.sample_rate_hz, design.sensors, design.rtol]
+        + (["vibration"] if design.vibration else []),
         "code": code_version(),
     }
     if case.scopes:  # keys of designs without scopes or features are unchanged

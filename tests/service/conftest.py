@@ -15,8 +15,6 @@ Two kinds of diagnosis stand behind the Monitor here:
 from __future__ import annotations
 
 import math
-import shutil
-import subprocess
 import time
 from dataclasses import dataclass
 from pathlib import Path
@@ -196,36 +194,21 @@ def free_port() -> int:
 
 @pytest.fixture
 def small_fs(tmp_path: Path) -> Any:
-    """A 2 MiB tmpfs mounted in tmp_path (a full disk on demand); skipped where mounting is
-    not allowed (it needs root and mount(8))."""
-    mount = shutil.which("mount")
-    where = tmp_path / "small"
-    where.mkdir()
-    if mount is None:
-        pytest.skip("a full-disk test mounts a small tmpfs, which needs mount(8)")
-    done = subprocess.run(
-        [mount, "-t", "tmpfs", "-o", "size=2m", "tmpfs", str(where)],
-        capture_output=True, text=True, check=False,
-    )
-    if done.returncode != 0:
-        pytest.skip(f"cannot mount a small tmpfs here ({done.stderr.strip()})")
-    try:
-        yield where
-    finally:
-        subprocess.run(["umount", "-l", str(where)], capture_output=True, check=False)
+    """A 2 MiB tmpfs (tests/fullfs.py, shared with the other full-disk tests)."""
+    from tests.fullfs import mount_small_fs
+
+    yield from mount_small_fs(tmp_path)
 
 
-def fill(folder: Path) -> Path:
-    """Fill the file system of ``folder`` (a small tmpfs) to the last byte."""
-    ballast = folder / "ballast"
-    with ballast.open("wb", buffering=0) as fh:
-        for size in (65536, 4096, 1):
-            try:
-                while True:
-                    fh.write(b"\0" * size)
-            except OSError:
-                pass
-    return ballast
+def fill(fs: Any) -> Any:
+    """Fill a small tmpfs; returns what frees it again (call it)."""
+    fs.fill()
+
+    def free() -> None:
+        for name in (".filler", ".filler2"):
+            (fs.path / name).unlink(missing_ok=True)
+
+    return free
 
 
 def finite(x: Any) -> bool:

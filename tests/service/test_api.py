@@ -191,15 +191,15 @@ def test_readyz_says_what_is_not_ready(tmp_path: Path):
     assert checks["monitor"]["ok"] is False and checks["library"]["ok"] is False
 
 
-def test_a_full_disk_on_the_database_is_reported_and_the_service_goes_on(small_fs: Path):
+def test_a_full_disk_on_the_database_is_reported_and_the_service_goes_on(small_fs):
     from .conftest import fill
 
-    cfg = ServiceConfig(library="fake", db=str(small_fs / "full.db"), name="full")
+    cfg = ServiceConfig(library="fake", db=str(small_fs.path / "full.db"), name="full")
     svc = DiagnosisService(cfg, engine=FakeEngine())
     with TestClient(create_app(cfg, service=svc)) as client:
         assert svc.wait_ready(30)
         feed(svc, [0.2])
-        ballast = fill(small_fs)
+        free = fill(small_fs)
         feed(svc, [0.3], t0=200.0)  # diagnosed, not storable
         s = client.get("/v1/state").json()
         assert s["current"]["severity"] == pytest.approx(0.3)  # the diagnosis is served
@@ -208,7 +208,7 @@ def test_a_full_disk_on_the_database_is_reported_and_the_service_goes_on(small_f
         r = client.get("/readyz")
         assert r.status_code == 503 and r.json()["checks"]["store"]["ok"] is False
         assert "pumpfdi_store_errors_total 1.0" in client.get("/metrics").text
-        ballast.unlink()
+        free()
         from .conftest import wait_for
 
         wait_for(lambda: client.get("/v1/state").json()["counters"]["unsaved"] == 0, 15)

@@ -79,16 +79,16 @@ def test_an_unwritable_database_is_a_store_error(tmp_path: Path):
         Store(sqlite_url(path)).add_diagnosis(rec(2))
 
 
-def test_a_full_disk_is_a_store_error_and_nothing_half_written(small_fs: Path):
+def test_a_full_disk_is_a_store_error_and_nothing_half_written(small_fs):
     from .conftest import fill
 
-    store = Store(sqlite_url(small_fs / "s.db"))
+    store = Store(sqlite_url(small_fs.path / "s.db"))
     store.add_diagnosis(rec(1))
-    ballast = fill(small_fs)
+    free = fill(small_fs)
     big = DiagnosisRecord(**{**rec(2).__dict__, "report": {"blob": "x" * 400_000}})
     with pytest.raises(StoreError, match="full"):
         store.add_diagnosis(big)
-    ballast.unlink()
+    free()
     assert [r["window"] for r in store.list_diagnoses()] == [1]
     store.add_diagnosis(rec(3))  # space again: it works again
     assert [r["window"] for r in store.list_diagnoses()] == [3, 1]

@@ -43,7 +43,7 @@ import time
 from pathlib import Path
 from typing import Any
 
-LIBRARY = "eha-mbd7-diagnosis"
+LIBRARY = "eha-mbd7-diagnosis"  # --library overrides it (a folder or a shipped name)
 
 
 def rss_mb() -> float:
@@ -323,8 +323,11 @@ def phase_fleet(args: argparse.Namespace, folder: Path) -> None:
     specs = pumpfdi.load_faults()
     pump = pumpfdi.load_pump("eha-mbd7")
     s0, rate = 0.2, 0.04  # severity at flight 0 and per flight: 1 is reached at flight 20
+    from pumpfdi.diagnosis import DiagnosisOptions
+
+    opts = DiagnosisOptions(false_alarm_rate=args.false_alarm_rate, novelty_rate=args.novelty_rate)
     mon = Monitor(LIBRARY, name="bench-fleet", store=f"sqlite:///{folder / 'fleet.db'}",
-                  backpressure=True).start()
+                  backpressure=True, options=opts).start()
     rows = []
     for k in range(1, args.flights + 1):
         sev = s0 + rate * k
@@ -355,7 +358,11 @@ def main() -> None:
     p.add_argument("--hours", type=float, default=1.0)
     p.add_argument("--http-seconds", type=float, default=10.0)
     p.add_argument("--flights", type=int, default=10)
+    p.add_argument("--library", default=LIBRARY, help="diagnosis library (folder or name)")
+    p.add_argument("--false-alarm-rate", type=float, default=0.01)
+    p.add_argument("--novelty-rate", type=float, default=0.02)
     args = p.parse_args()
+    globals()["LIBRARY"] = args.library
     with tempfile.TemporaryDirectory(prefix="pumpfdi-bench-service-") as tmp:
         for ph in args.phases.split(","):
             {"frames": phase_frames, "latency": phase_latency, "memory": phase_memory,

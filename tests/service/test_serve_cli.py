@@ -97,13 +97,16 @@ def test_a_server_process_serves_logs_json_and_stops_on_sigterm(tiny, tmp_path: 
         proc.send_signal(signal.SIGTERM)
         _out, err = proc.communicate(timeout=60)
     # a graceful stop: uvicorn finishes the shutdown (the monitor drains and the store
-    # closes in it), then re-raises the SIGTERM it caught, so the status is "terminated by
-    # SIGTERM" (143 in a shell), which systemd counts as a clean stop
-    assert proc.returncode in (0, -signal.SIGTERM), err[-2000:]
+    # closes in it), then re-raises the SIGTERM it caught; pumpfdi's CLI turns that into
+    # status 143 (128 + 15: docs/reliability.md), which systemd counts as a clean stop
+    assert proc.returncode in (0, -signal.SIGTERM, 128 + signal.SIGTERM), err[-2000:]
     lines = [json.loads(x) for x in err.splitlines() if x.startswith("{")]
     assert lines[-1]["message"].startswith("Finished server process")
+    # the CLI's own last word on a signal (pumpfdi.cli: "pumpfdi: stopped by SIGTERM") is the
+    # one line that is not a log record
+    other = [x for x in err.splitlines() if x.strip() and not x.startswith("{")]
+    assert other in ([], ["pumpfdi: stopped by SIGTERM"]), other
     assert any(x["message"] == "Application shutdown complete." for x in lines)
     assert lines and all({"time", "level", "logger", "message"} <= set(x) for x in lines)
     assert any(x["message"] == "listening" and x["port"] == port for x in lines)
     assert any(x["logger"] == "uvicorn.access" for x in lines)  # access log lines are JSON
-    assert not [x for x in err.splitlines() if x.strip() and not x.startswith("{")]

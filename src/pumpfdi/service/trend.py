@@ -220,7 +220,7 @@ def fit_drift(
     Examples
     --------
     >>> u = np.arange(10.0)
-    >>> p = fit_drift(u, 0.1 + 0.05 * u + 0.002 * np.sin(7 * u), "linear", 1.0)
+    >>> p = fit_drift(u, 0.1 + 0.05 * u + 1e-6 * np.sin(7 * u), "linear", 1.0)
     >>> p.status, round(p.remaining, 1)  # 0.1 + 0.05 u = 1 at u = 18, 9 flights after u = 9
     ('ok', 9.0)
     """

@@ -1,13 +1,14 @@
 """Benchmark: CAN frames decoded and mapped per second, against a bare cantools decode loop.
 
 Generates a ``.blf`` of about ``--frames`` frames (default 1 000 000) in a temporary directory
-with :func:`pumpfdi.replay.write_log` (shipped EHA DBC + ``eha-can-example`` map: 7 frames per
-Run sample, 15 mapped signals), then times, each in a fresh subprocess so that its peak RSS is
-its own:
+with :func:`pumpfdi.replay.can_write.write_can_log` (shipped EHA DBC + ``eha-can-example``
+map: 7 frames per Run sample, 15 mapped signals), then times, each in a fresh subprocess so
+that its peak RSS is its own:
 
 - ``read``: python-can ``LogReader`` alone (the floor: parsing the BLF);
 - ``bare``: ``for msg in LogReader(f): db.decode_message(msg.arbitration_id, msg.data)``;
-- ``decode``: pumpfdi's :class:`~pumpfdi.replay.can_io.CanDecoder` (decode + map into buffers);
+- ``decode``: pumpfdi's :class:`~pumpfdi.replay.can_io.CanDecoder` (frames collected per id,
+  decoded in batches with NumPy, :mod:`pumpfdi.replay.can_batch`);
 - ``replay``: the whole :func:`pumpfdi.replay.replay` (decode, clean, resample, Run in memory);
 - ``stream``: :func:`pumpfdi.replay.replay_to_parquet` (the same replay, streamed in windows
   into Parquet row groups: bounded memory).
@@ -98,7 +99,7 @@ class _SharedWriter:
 def _generate(path: Path, frames: int, segment: int = 100_000) -> float:
     import can
 
-    from pumpfdi.replay import write_log
+    from pumpfdi.replay.can_write import write_can_log  # not write_log: no atomic rename here
 
     sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
     from tests.replay.conftest import eha_run
@@ -112,7 +113,7 @@ def _generate(path: Path, frames: int, segment: int = 100_000) -> float:
         for start in range(0, n, segment):
             run = eha_run(n=min(segment, n - start), rate_hz=1000.0)
             run.meta["start_time_s"] = start / 1000.0  # write_log stamps start + time_s
-            write_log(run, path)
+            write_can_log(run, path)
     finally:
         can.Logger = real_logger
         shared.writer.stop()
@@ -156,12 +157,17 @@ def main() -> int:
                 f"{r['frames_per_s']:>10.0f} frames/s  peak RSS {r['peak_rss_mb']:.0f} MB "
                 f"(after imports {r['base_rss_mb']:.0f} MB)"
             )
-        if "bare" in results:
-            bare = results["bare"]["frames_per_s"]
-            for phase in ("decode", "replay", "stream"):
-                if phase in results:
-                    ratio = bare / results[phase]["frames_per_s"]
-                    print(f"bare cantools / pumpfdi {phase}: {ratio:.2f}x slower (target <= 2x)")
+        # ratios of times within this one command (the machine is shared and noisy)
+        for phase in ("bare", "decode", "replay", "stream"):
+            if phase not in results:
+                continue
+            sec = results[phase]["seconds"]
+            parts = []
+            if "read" in results:
+                parts.append(f"{sec / results['read']['seconds']:.2f}x the python-can floor")
+            if "bare" in results and phase != "bare":
+                parts.append(f"{sec / results['bare']['seconds']:.2f}x the bare cantools loop")
+            print(f"{phase:7s} time: {', '.join(parts)}")
     return 0
 
 

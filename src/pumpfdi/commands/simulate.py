@@ -116,6 +116,42 @@ def _si(value: float | None, unit: str) -> float | None:
     return None if value is None else float(to_si(value, unit))
 
 
+#: option -> (its attribute, SI quantity of the profile schema, edge unit)
+_OPTIONS = {
+    "--speed-rpm": ("speed_rpm", "speed_rad_s", "rpm"),
+    "--torque-nm": ("torque_nm", "torque_n_m", None),
+    "--p-a-bar": ("p_a_bar", "p_a_pa", "bar"),
+    "--p-b-bar": ("p_b_bar", "p_b_pa", "bar"),
+    "--temp-c": ("temp_c", "temp_k", "degC"),
+    "--orifice-mm2": ("orifice_mm2", "orifice_area_m2", "mm2"),
+    "--charge-bar": ("charge_bar", "charge_pa", "bar"),
+    "--force-n": ("force_n", "load_force_n", None),
+}
+
+
+def _check_options(args: argparse.Namespace) -> None:
+    """Operating-point options get the checks a profile file gets (the same limits table),
+    reported with the option's name and unit."""
+    from pumpfdi.prototype.profiles import LIMITS
+    from pumpfdi.units import from_si
+
+    for option, (attr, name, unit) in _OPTIONS.items():
+        value = getattr(args, attr)
+        if value is None:
+            continue
+        si = float(to_si(value, unit)) if unit else float(value)
+        lo, hi = LIMITS[name]
+        if not lo <= si <= hi:
+            lo_e = float(from_si(lo, unit)) if unit else lo
+            hi_e = float(from_si(hi, unit)) if unit else hi
+            raise ConfigError(
+                f"{option} {value:g}: outside [{lo_e:.6g}, {hi_e:.6g}]{' ' + unit if unit else ''}"
+                f" (the limits of a profile file)"
+            )
+    if not 1e-12 <= args.rtol <= 1e-2:
+        raise ConfigError(f"--rtol {args.rtol:g}: outside [1e-12, 0.01]")
+
+
 def _overlap(a: str, b: str) -> bool:
     """Two drift targets touch the same value (``x[*]`` covers every ``x[i]``)."""
     base_a, _, idx_a = a.partition("[")
@@ -142,7 +178,7 @@ def _no_repeated_fault(texts: list[str], faults: list[Any]) -> None:
 def run(args: argparse.Namespace) -> int:
     """Execute ``pumpfdi simulate``."""
     from pumpfdi.params import load_file, load_pump, parse_assignment
-    from pumpfdi.prototype import SolverSettings, simulate
+    from pumpfdi.prototype import SolverSettings
 
     for path, what in ((args.out, "--out"), (args.plot, "--plot")):
         if path is None:
@@ -156,19 +192,17 @@ def run(args: argparse.Namespace) -> int:
     pump = load_file(pump_arg) if pump_arg.endswith(".toml") else load_pump(pump_arg)
     if args.overrides:
         pump = pump.with_overrides(dict(parse_assignment(text) for text in args.overrides))
-    records: list[dict[str, Any]] = []
-    faults: list[Any] = []
-    if args.faults:
-        from pumpfdi.faults.apply import apply_faults, fault_records, parse_fault_args
+    from pumpfdi.faults.apply import parse_fault_args
+    from pumpfdi.faults.simulate import simulate_faulted
 
-        faults = parse_fault_args(args.faults)
-        _no_repeated_fault(args.faults, faults)
-        pump = apply_faults(pump, faults)
-        records = fault_records(faults)
-    result = simulate(
+    _check_options(args)
+    faults = parse_fault_args(args.faults) if args.faults else []
+    _no_repeated_fault(args.faults, faults)
+    result = simulate_faulted(
         pump,
         args.profile,
-        args.load,
+        faults,
+        load=args.load,
         duration_s=args.duration_s,
         speed_rad_s=_si(args.speed_rpm, "rpm"),
         motor_torque_n_m=args.torque_nm,
@@ -183,14 +217,9 @@ def run(args: argparse.Namespace) -> int:
         seed=args.seed,
         sensors=args.sensors,
         solver=SolverSettings(rtol=args.rtol),
-        faults=records,
         progress=not args.quiet,
         antialias=args.antialias,
     )
-    if faults:
-        from pumpfdi.faults.apply import apply_sensor_faults
-
-        result = apply_sensor_faults(result, faults)
     if args.out is not None:
         result.save(args.out)  # atomic: a failed write keeps the previous file
     if args.plot is not None:

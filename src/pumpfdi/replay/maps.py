@@ -1,28 +1,9 @@
 """Channel maps: which source field fills which canonical channel, in what unit (TOML, pydantic).
 
 A channel map is a TOML file with a ``[meta]`` table and one ``[[channel]]`` table per mapped
-field::
-
-    [meta]
-    id = "eha-can-example"
-    schema_version = 1
-    description = "..."
-    dbc = "eha_pump.dbc"      # optional: CAN database, relative to the map file
-    time_column = "time"      # optional: time column of tables (default: time_s, time, t, ...)
-    time_unit = "s"           # optional: unit of that column (s, ms, us, ns)
-
-    [[channel]]
-    channel = "p_a_pa"        # canonical channel (pumpfdi.run.is_channel)
-    source = "can"            # "can" | "mcap" | "table" | "mdf"
-    message = "EHA_Pressure"  # CAN message / MCAP topic / MDF group (index or name); not for tables
-    signal = "PortA"          # CAN signal / MCAP field path (a.b[0].c) / table column / MDF channel
-    unit = "bar"              # unit of value_in_unit (pumpfdi.units, must convert to the SI unit)
-    scale = 1.0               # value_in_unit = raw * scale + offset
-    offset = 0.0
-    required = true           # optional: false lets a replay go on without this field (reported)
-    frame_id = 0x0CF00400     # optional (CAN): decode only this arbitration id (J1939 source pick)
-    bus = 1                   # optional (CAN): only frames of this channel, as python-can reports
-                              # it (``pumpfdi replay --inspect LOG`` lists each id's buses)
+field; every key, the order of the conversions, units, gauge pressures, clocks and complete
+examples are in ``docs/channel-maps.md`` (the user documentation; ``tests/replay/
+test_docs_maps.py`` keeps it in step with this schema).
 
 Validation uses pydantic v2 (``extra="forbid"``): a non-canonical channel, a unit that does not
 convert to the channel's SI unit or a channel mapped twice fails with one line naming the map
@@ -51,7 +32,7 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_valida
 from pumpfdi.errors import ConfigError, PumpfdiError, where
 from pumpfdi.run import channel_unit, is_channel
 from pumpfdi.tomlio import loads_toml, read_text_file
-from pumpfdi.units import UNITS, canonical_unit
+from pumpfdi.units import conversion
 
 Source = Literal["can", "mcap", "table", "mdf"]
 
@@ -63,7 +44,11 @@ _TOKEN_RX: Final = re.compile(r"([^.\[\]]+)|\[(\d+)\]")
 
 
 def _unit_si(unit: str) -> str:
-    return UNITS[canonical_unit(unit)][0]
+    return conversion(unit).si
+
+
+#: Time sources of an MCAP entry besides a field path (``time`` key).
+MCAP_TIMES: Final = ("log_time", "publish_time")
 
 
 class MapMeta(BaseModel):
@@ -99,18 +84,34 @@ class MapEntry(BaseModel):
     source: Source
     message: str | None = None
     signal: str = Field(min_length=1)
-    unit: str
+    unit: str | None = None
     scale: float = 1.0
     offset: float = 0.0
     required: bool = True
     frame_id: int | None = Field(default=None, ge=0, le=0x1FFFFFFF)
     bus: int | str | None = None
 
+    ambient_pa: float | None = Field(default=None, gt=0.0)
+    bit_offset: int | None = Field(default=None, ge=0, le=63)
+    bit_length: int = Field(default=1, ge=1, le=64)
+    time: str = "log_time"
+    time_unit: str | None = None
+
     @field_validator("channel")
     @classmethod
     def _canonical(cls, value: str) -> str:
         if not is_channel(value):
-            raise ValueError(f"{value!r} is not a canonical channel (pumpfdi.run.CHANNELS)")
+            import difflib
+
+            from pumpfdi.run import CHANNEL_PATTERNS, CHANNELS
+
+            names = [c for c in CHANNELS if c != "time_s"]
+            close = difflib.get_close_matches(value, names, n=3, cutoff=0.5)
+            hint = f"did you mean {', '.join(close)}? " if close else ""
+            raise ValueError(
+                f"{value!r} is not a canonical channel ({hint}known: {', '.join(names)}, "
+                f"patterns {', '.join(CHANNEL_PATTERNS)}; docs/channel-maps.md)"
+            )
         return value
 
     @field_validator("scale", "offset")
@@ -122,29 +123,55 @@ class MapEntry(BaseModel):
 
     @model_validator(mode="after")
     def _consistent(self) -> MapEntry:
-        try:
-            si = _unit_si(self.unit)
-        except PumpfdiError as exc:
-            raise ValueError(str(exc)) from None
         want = channel_unit(self.channel)
-        if si != want:
+        if self.unit is None:
+            if self.source != "can":
+                raise ValueError("unit: required (only a CAN entry may take its DBC's unit)")
+            if self.ambient_pa is not None:
+                raise ValueError("ambient_pa needs the gauge unit written in the map")
+            return self  # the database's unit, checked when the database is loaded
+        try:
+            conv = conversion(self.unit, want)
+        except PumpfdiError as exc:
+            raise ValueError(f"{exc}; {self.channel} is in {want}") from None
+        if self.bit_offset is not None and self.source == "can":
+            raise ValueError("bit_offset: a CAN bit field is a signal of the database; map it")
+        if self.ambient_pa is not None and not conv.gauge:
             raise ValueError(
-                f"unit {self.unit!r} converts to {si}, but {self.channel} is in {want}"
+                f"ambient_pa applies to gauge units (psig, barg, kPag), not {self.unit!r}"
             )
+        if self.source != "mcap" and (self.time != "log_time" or self.time_unit is not None):
+            raise ValueError("time and time_unit apply to source 'mcap' only (tables: meta)")
+        if self.time not in MCAP_TIMES and not _PATH_RX.match(self.time):
+            raise ValueError(
+                f"time {self.time!r} is not log_time, publish_time or a field path like "
+                "header.stamp"
+            )
+        if self.time_unit is not None:
+            if self.time in MCAP_TIMES:
+                raise ValueError(f"time_unit applies to a time field, not to {self.time}")
+            if conversion(self.time_unit).si != "s":
+                raise ValueError(f"time_unit {self.time_unit!r} is not a unit of time")
         if self.scale == 0.0:
             raise ValueError("scale must not be 0")
-        if self.source in ("can", "mcap") and not self.message:
-            what = "CAN message name" if self.source == "can" else "MCAP topic"
-            raise ValueError(f"source {self.source!r} needs message (the {what})")
-        if self.source == "table" and self.message:
-            raise ValueError("source 'table' takes no message (the signal is the column)")
-        if self.source == "mcap" and not _PATH_RX.match(self.signal):
-            raise ValueError(f"signal {self.signal!r} is not a field path like a.b[0].c")
+        from pumpfdi.replay.formats import by_name  # each format checks its own entries
+
+        problem = by_name(self.source).check_entry(self)
+        if problem:
+            raise ValueError(problem)
         if self.frame_id is not None and self.source != "can":
             raise ValueError("frame_id applies to source 'can' only")
         if self.bus is not None and self.source != "can":
             raise ValueError("bus applies to source 'can' only")
         return self
+
+    def _unit(self) -> str:
+        if self.unit is None:
+            raise ConfigError(
+                f"{self.channel}: no unit (a CAN entry without unit takes the DBC signal's "
+                "unit; load the map through a replay with its database)"
+            )
+        return self.unit
 
     def to_si(self, raw: npt.ArrayLike) -> npt.NDArray[np.float64]:
         """Source values to SI: ``to_si(raw * scale + offset, unit)``.
@@ -159,8 +186,15 @@ class MapEntry(BaseModel):
         ndarray
             Values in the channel's SI unit. [-]
         """
-        _, k, b = UNITS[canonical_unit(self.unit)]
-        return (np.asarray(raw, dtype=np.float64) * self.scale + self.offset) * k + b
+        conv = conversion(self._unit(), channel_unit(self.channel))
+        value = np.asarray(raw, dtype=np.float64)
+        if self.bit_offset is not None:  # a field of a packed integer word
+            ok = np.isfinite(value)
+            word = np.where(ok, value, 0.0).astype(np.int64)
+            bits = (word >> self.bit_offset) & ((1 << self.bit_length) - 1)
+            value = np.where(ok, bits.astype(np.float64), np.nan)
+        value = value * self.scale + self.offset
+        return np.asarray(conv.to_si(value, self.ambient_pa), dtype=np.float64)
 
     def from_si(self, value_si: npt.ArrayLike) -> npt.NDArray[np.float64]:
         """Inverse of :meth:`to_si` (SI values to raw source values, used by the writers).
@@ -175,8 +209,9 @@ class MapEntry(BaseModel):
         ndarray
             Raw source values. [-]
         """
-        _, k, b = UNITS[canonical_unit(self.unit)]
-        return ((np.asarray(value_si, dtype=np.float64) - b) / k - self.offset) / self.scale
+        conv = conversion(self._unit(), channel_unit(self.channel))
+        value = np.asarray(conv.from_si(value_si, self.ambient_pa), dtype=np.float64)
+        return (value - self.offset) / self.scale
 
 
 class _MapFile(BaseModel):
@@ -187,6 +222,13 @@ class _MapFile(BaseModel):
 
     @model_validator(mode="after")
     def _unique(self) -> _MapFile:
+        tables = any(e.source == "table" for e in self.channel)
+        for key in ("time_column", "time_unit"):
+            if key in self.meta.model_fields_set and not tables:
+                raise ValueError(
+                    f"meta.{key} applies to table sources only and this map has none (for an "
+                    "MCAP topic's clock set time = 'publish_time' or a field path per channel)"
+                )
         seen: dict[str, int] = {}
         for i, entry in enumerate(self.channel):
             if entry.channel in seen:
@@ -227,9 +269,57 @@ class ChannelMap:
         return [(i, e) for i, e in enumerate(self.entries) if e.source == source]
 
     @property
+    def notes(self) -> list[str]:
+        """What a replay should say about the map itself (assumed references)."""
+        out = []
+        for i, e in enumerate(self.entries):
+            if e.unit is not None and e.ambient_pa is None and conversion(e.unit).gauge:
+                out.append(
+                    f"{self.label(i)}: gauge unit {e.unit!r} referenced to the standard "
+                    "atmosphere, 101325 Pa (set ambient_pa to the rig's ambient pressure)"
+                )
+        return out
+
+    @property
     def sources(self) -> set[str]:
         """Source kinds this map reads."""
         return {e.source for e in self.entries}
+
+    def with_database_units(self, database: Any) -> ChannelMap:
+        """The map with each CAN entry that has no ``unit`` given its DBC signal's unit.
+
+        Raises
+        ------
+        ConfigError
+            A signal without a unit in the database, or one of the wrong dimension (naming the
+            entry and the database's spelling).
+        """
+        entries = list(self.entries)
+        changed = False
+        for i, e in enumerate(entries):
+            if e.unit is not None or e.source != "can":
+                continue
+            try:
+                sig = database.db.get_message_by_name(e.message).get_signal_by_name(e.signal)
+            except KeyError:
+                continue  # reported by the decoder, with close names
+            unit = (sig.unit or "").strip()
+            if not unit:
+                raise ConfigError(
+                    f"{self.label(i)}: no unit in the map and none in {database.path.name} "
+                    f"for {e.message}.{e.signal}: give unit"
+                )
+            want = channel_unit(e.channel)
+            try:
+                conversion(unit, want)
+            except PumpfdiError as exc:
+                raise ConfigError(
+                    f"{self.label(i)}: the DBC's unit of {e.message}.{e.signal}: {exc}; "
+                    f"{e.channel} is in {want} (give unit in the map)"
+                ) from None
+            entries[i] = e.model_copy(update={"unit": unit})
+            changed = True
+        return ChannelMap(self.path, self.meta, tuple(entries)) if changed else self
 
     def dbc_path(self) -> Path | None:
         """The CAN database named by ``meta.dbc`` (relative to the map file), if any."""

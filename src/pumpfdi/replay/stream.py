@@ -20,17 +20,15 @@ Two things stop streaming; the replay then runs again with the whole log as one 
 - more than ``max_held`` samples waiting (a channel whose samples are so sparse that its
   next sample is far ahead).
 
-CAN logs (python-can's ``LogReader`` is sequential) and MCAP files (log-time order) stream;
-CSV/Parquet tables and MDF files are read whole by their readers and enter as one batch.
+Every reader streams (:mod:`pumpfdi.replay.formats`): CAN logs (python-can's ``LogReader`` is
+sequential), MCAP files (log-time order), MDF files (record blocks per channel group) and
+CSV/Parquet tables (chunks, record batches).
 """
 
 from __future__ import annotations
 
-import contextlib
-import json
 import math
-import os
-from collections.abc import Callable, Iterator
+from collections.abc import Iterator
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Final, Protocol
@@ -39,10 +37,12 @@ import numpy as np
 import numpy.typing as npt
 import pandas as pd
 
-from pumpfdi.errors import InputError, PumpfdiError, where
+from pumpfdi.errors import InputError
+from pumpfdi.replay.formats.base import Batch
 from pumpfdi.replay.inputs import collect_warnings, warning_notes
 from pumpfdi.replay.maps import ChannelMap
 from pumpfdi.replay.merge import (
+    GAP_PERIODS,
     LEAD_S,
     ChannelState,
     LateSample,
@@ -50,11 +50,9 @@ from pumpfdi.replay.merge import (
     check_size,
 )
 from pumpfdi.replay.report import FileReport, ReplayReport
-from pumpfdi.run import Run
+from pumpfdi.run import Run, RunParquetWriter
 
 Array = npt.NDArray[np.float64]
-#: A decoded batch: the source's time reached (its clock) and, per map entry, raw samples.
-Batch = tuple[float, dict[int, tuple[Array, Array]]]
 
 #: Log time the sources advance per step. [s]
 WINDOW_S: Final = 2.0
@@ -64,6 +62,16 @@ MARGIN_S: Final = 1.0
 MAX_HELD: Final = 4_000_000
 #: Output bytes per Parquet row group (float64 rows, at least 256 rows). [-]
 GROUP_BYTES: Final = 8 << 20
+#: Output rows resampled and written per block (bounds memory whatever a window spans). [-]
+MAX_ROWS: Final = 262_144
+#: Shortest time jump: no channel has a sample for this long (and every channel's gap rule
+#: agrees), so the output clock skips the span instead of writing NaN rows across it. [s]
+JUMP_S: Final = 1.0
+#: Several inputs whose samples lie this far apart have different clocks (an error naming
+#: --align / --offset-s), not one recording with a time jump. [s]
+FILES_APART_S: Final = 86_400.0
+#: Time jumps listed in the report (all are counted). [-]
+MAX_JUMPS_KEPT: Final = 20
 
 
 @dataclass
@@ -130,15 +138,6 @@ class Source:
         if shift:
             batch = {i: (t + shift, v) for i, (t, v) in batch.items()}
         return batch
-
-
-def whole(
-    read: Callable[[], tuple[dict[int, tuple[Array, Array]], FileReport]], report: FileReport
-) -> Iterator[Batch]:
-    """One batch from a reader that reads the whole file (tables, MDF); fills ``report``."""
-    batch, got = read()
-    vars(report).update(vars(got))
-    yield (got.t_last_s if got.t_last_s is not None else -math.inf), batch
 
 
 class Sink(Protocol):
@@ -228,6 +227,8 @@ class Stream:
         self.e_prev = -math.inf
         self.rows = 0
         self.g_last = math.nan
+        self.jumps: list[tuple[float, float]] = []
+        self.jump_count = 0
 
     def _pull(self, src: Source) -> None:
         batch = src.next_batch()
@@ -298,7 +299,7 @@ class Stream:
         firsts = [st.first_s for st in self.states.values() if st.first_s is not None]
         if not firsts:
             if final:
-                raise InputError("replay: no samples in any mapped channel")
+                raise InputError(f"replay: no samples in any mapped channel{self._losses()}")
             return False
         t0 = min(firsts)
         if self.rate_hz is not None:
@@ -327,6 +328,20 @@ class Stream:
             self.note = "one sample per lead-in span: only sparse channels (pass --rate-hz)"
         return True
 
+    def _losses(self) -> str:
+        """What the readers lost, for an error that says nothing was left."""
+        parts = []
+        for src in self.sources:
+            rep = src.report
+            if rep.damage:
+                parts.append(f"{src.name}: {rep.damage[0].text()}")
+            lost = [n for n in rep.notes if n.startswith("lost ")]
+            if lost:
+                parts.append(f"{src.name}: {lost[0]}")
+            elif not rep.records:
+                parts.append(f"{src.name}: no records read")
+        return f" ({'; '.join(parts)})" if parts else ""
+
     def _emit(self, sink: Sink, final: bool) -> None:
         if self.t0 is None and not self._fix_clock(final):
             return
@@ -344,21 +359,77 @@ class Stream:
             self.e_prev = e
         else:
             rate = self.rate
-            check_size(int(np.floor((self.latest - t0) * rate + 1e-9)) + 1, self.latest - t0, rate)
             if final:
                 k_hi = int(np.floor((t_max - t0) * rate + 1e-9)) + 1
             else:
                 k_hi = max(self.k_next, int(np.floor((e - t0) * rate)) + 2)
-            grid = t0 + np.arange(self.k_next, k_hi, dtype=np.float64) / rate
+            k = self.k_next
+            for a, b in self._gaps(states, t0 + k / rate, t0 + k_hi / rate):
+                k_a = min(k_hi, int(np.floor((a - t0) * rate + 1e-9)) + 1)  # rows up to a
+                k = self._write_rows(sink, t0, rate, k, k_a, e, final)
+                if k < k_a:  # the window ends before the jump: take it up next time
+                    break
+                k = max(k, int(np.ceil((b - t0) * rate - 1e-9)))
+                self._jump(a, b)
+            else:
+                k = self._write_rows(sink, t0, rate, k, k_hi, e, final)
+            self.k_next = k
+            return
+        self._write(sink, t0, grid)
+
+    def _write(self, sink: Sink, t0: float, grid: Array) -> None:
+        for k in range(0, grid.size, MAX_ROWS):  # bounded blocks, whatever the span
+            part = grid[k : k + MAX_ROWS]
+            check_size(self.rows + int(part.size), float(part[-1] - t0), self.rate or 0.0)
+            columns = [st.resample(part) for st in self.states.values()]
+            sink.write(part - t0, columns)
+            self.rows += int(part.size)
+            self.g_last = float(part[-1])
+
+    def _write_rows(
+        self, sink: Sink, t0: float, rate: float, k_lo: int, k_end: int, e: float, final: bool
+    ) -> int:
+        """Rows ``k_lo <= k < k_end`` of the fixed-rate clock (before ``e`` unless final);
+        returns the first row not written."""
+        k = k_lo
+        while k < k_end:
+            n = min(MAX_ROWS, k_end - k)
+            grid = t0 + np.arange(k, k + n, dtype=np.float64) / rate
             if not final:
                 grid = grid[grid < e]
-            self.k_next += grid.size
-        if not grid.size:
-            return
-        columns = [st.resample(grid) for st in states]
-        sink.write(grid - t0, columns)
-        self.rows += int(grid.size)
-        self.g_last = float(grid[-1])
+            if grid.size:
+                self._write(sink, t0, grid)
+            k += int(grid.size)
+            if grid.size < n:
+                break
+        return k
+
+    def _gaps(self, states: list[ChannelState], a: float, b: float) -> list[tuple[float, float]]:
+        """Spans inside ``[a, b)`` where no channel has a sample and every channel is in a gap
+        (longer than :data:`JUMP_S` and than each channel's gap rule): time jumps."""
+        periods = [st.period_s for st in states if st.period_s is not None]
+        jump = max([JUMP_S, *(GAP_PERIODS * p for p in periods if math.isfinite(p))])
+        parts = [st.t for st in states if st.t.size]
+        if not parts or b - a <= jump:
+            return []
+        t = np.unique(np.concatenate(parts))
+        t = t[(t >= a - jump) & (t <= b + jump)] if t.size > 2 else t
+        if t.size < 2:
+            return []
+        dt = np.diff(t)
+        return [(float(t[k]), float(t[k + 1])) for k in np.flatnonzero(dt > jump)
+                if t[k + 1] > a and t[k] < b]  # fmt: skip
+
+    def _jump(self, a: float, b: float) -> None:
+        if len(self.sources) > 1 and b - a > FILES_APART_S:
+            raise InputError(
+                f"replay: no sample in any channel from {a:.6f} to {b:.6f} s ({b - a:.6g} s) "
+                "between the inputs' clocks; if the sources' clocks differ use --align start or "
+                "--offset-s"
+            )
+        if len(self.jumps) < MAX_JUMPS_KEPT:
+            self.jumps.append((a, b))
+        self.jump_count += 1
 
     def finish(self, report: ReplayReport, used: list[int], files: list[Source]) -> None:
         """Fill the report's channels and clock (after :meth:`run`).
@@ -388,6 +459,18 @@ class Stream:
         else:
             report.rate_note = f"{self.rate:.6g} Hz, {self.note}"
         report.start_time_s = float(self.t0)
+        if self.jump_count:
+            shown = ", ".join(f"{a:.6f}..{b:.6f} s" for a, b in self.jumps)
+            more = (
+                f" (+{self.jump_count - len(self.jumps)} more)"
+                if self.jump_count > len(self.jumps)
+                else ""
+            )
+            report.notes.append(
+                f"{self.jump_count} time jump(s) with no sample in any channel, skipped by the "
+                f"output clock (not filled): {shown}{more} (source clock)"
+            )
+            report.time_jumps = list(self.jumps)
 
 
 def run_meta(channel_map: ChannelMap, report: ReplayReport, meta: dict[str, Any]) -> dict[str, Any]:
@@ -463,48 +546,37 @@ class RunCollector:
 
 
 class ParquetSink:
-    """Sink writing Parquet row groups (the layout :meth:`pumpfdi.Run.read_parquet` reads).
+    """Sink writing Parquet row groups through :class:`pumpfdi.run.RunParquetWriter` (the
+    Run's one Parquet layout).
 
-    Rows go to ``<out>.partial`` and the file is renamed when complete. The Run metadata (the
-    report is only complete at the end) is written into the footer's key-value metadata under
-    ``pumpfdi`` when the file is closed; the Arrow schema is not stored (all columns are
-    float64), so readers take the footer's metadata as the schema metadata.
+    Rows go to ``path`` (the temporary file of :func:`pumpfdi.atomic.atomic_output`, renamed
+    over the target by the caller when complete); the Run metadata (the report is only complete
+    at the end) is written when the file is closed.
 
     Parameters
     ----------
     path : Path
-        The output ``.parquet`` file.
+        The ``.parquet`` file to fill.
     rows_per_group : int or None
         Rows buffered per row group; ``None``: :data:`GROUP_BYTES` worth. [-]
     """
 
     def __init__(self, path: Path, rows_per_group: int | None = None) -> None:
         self.path = path
-        self.tmp = path.with_name(path.name + ".partial")
         self.rows_per_group = rows_per_group
         self.names: list[str] = []
         self.pending: list[Array] = []
         self.pending_rows = 0
-        self.writer: Any = None
+        self.writer: RunParquetWriter | None = None
         self.rows = 0
         self.keep: list[int] = []
 
-    def _schema(self, names: list[str]) -> Any:
-        import pyarrow as pa
-
-        return pa.schema([(n, pa.float64()) for n in ["time_s", *names]])
-
     def open(self, names: list[str]) -> None:
         """Start (see :class:`Sink`)."""
-        import pyarrow.parquet as pq
-
         self.names = names
         if self.rows_per_group is None:
             self.rows_per_group = max(256, GROUP_BYTES // (8 * (len(names) + 1)))
-        try:
-            self.writer = pq.ParquetWriter(self.tmp, self._schema(names), store_schema=False)
-        except OSError as exc:
-            raise PumpfdiError(f"{where(self.path)}: cannot write ({exc})") from exc
+        self.writer = RunParquetWriter(self.path, names)
 
     def write(self, time_s: Array, columns: list[Array]) -> None:
         """Append rows (see :class:`Sink`). [s]"""
@@ -514,28 +586,20 @@ class ParquetSink:
             self._flush()
 
     def _flush(self) -> None:
-        import pyarrow as pa
-
         if not self.pending:
             return
         block = np.concatenate(self.pending) if len(self.pending) > 1 else self.pending[0]
         self.pending, self.pending_rows = [], 0
-        table = pa.Table.from_arrays(
-            [pa.array(block[:, k]) for k in range(block.shape[1])],
-            schema=self._schema(self.names),
-        )
-        self.writer.write_table(table)
+        assert self.writer is not None
+        self.writer.write(block)
         self.rows += block.shape[0]
 
     def abort(self) -> None:
-        """Close and delete the partial file."""
+        """Close the writer (the caller's atomic output removes the file)."""
         if self.writer is not None:
-            with contextlib.suppress(Exception):  # a broken writer: the file goes anyway
-                self.writer.close()
+            self.writer.abort()
             self.writer = None
         self.pending = []
-        if self.tmp.exists():
-            self.tmp.unlink()
 
     def close(self, meta: dict[str, Any]) -> Path:
         """Finish the file with the metadata; drop columns not in ``keep`` (never had samples).
@@ -550,27 +614,8 @@ class ParquetSink:
         Path
             The written file.
         """
-        import pyarrow.parquet as pq
-
-        keep = self.keep
         self._flush()
-        text = json.dumps(meta, sort_keys=True)
-        if len(keep) == len(self.names):
-            self.writer.add_key_value_metadata({"pumpfdi": text})
-            self.writer.close()
-            self.writer = None
-        else:  # rare: an optional entry without data; rewrite row group by row group
-            self.writer.close()
-            self.writer = None
-            names = ["time_s", *(self.names[k] for k in keep)]
-            src = pq.ParquetFile(self.tmp)
-            again = self.tmp.with_name(self.tmp.name + "2")
-            w = pq.ParquetWriter(again, self._schema(names[1:]), store_schema=False)
-            for g in range(src.num_row_groups):
-                w.write_table(src.read_row_group(g, columns=names))
-            w.add_key_value_metadata({"pumpfdi": text})
-            w.close()
-            src.close()
-            os.replace(again, self.tmp)
-        os.replace(self.tmp, self.path)
-        return self.path
+        assert self.writer is not None
+        out = self.writer.close(meta, [self.names[k] for k in self.keep])
+        self.writer = None
+        return out

@@ -34,6 +34,8 @@ _LAZY: dict[str, str] = {
     "diagnose": "pumpfdi.diagnosis",
     "Diagnosis": "pumpfdi.diagnosis",
     "calibrate": "pumpfdi.calibration",
+    "Monitor": "pumpfdi.service",
+    "HealthState": "pumpfdi.service",
 }
 
 __all__ = [

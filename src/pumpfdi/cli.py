@@ -47,6 +47,7 @@ COMMANDS: tuple[str, ...] = (
     "vibro",
     "diagnose",
     "calibrate",
+    "serve",
 )
 
 

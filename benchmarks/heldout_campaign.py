@@ -12,7 +12,8 @@ classifiers does not re-simulate.
 
     python benchmarks/heldout_campaign.py --out /tmp/pumpfdi-heldout.parquet [--workers 2]
 
-The draw is fixed by ``--seed`` (default 20261217) and was never tuned on.
+The draw is fixed by ``--seed`` (default 20261217) and the faults of the diagnosis design
+(its 8 hydraulic faults: the same draw as the first campaign); it was never tuned on.
 """
 
 from __future__ import annotations
@@ -31,12 +32,23 @@ PROFILE = "preflight"
 PUMP = "eha-mbd7"
 
 
-def draw(seed: int, n_healthy: int, n_per_fault: int, n_pairs: int) -> list[dict[str, Any]]:
-    """The campaign's cases (deterministic in ``seed``)."""
-    from pumpfdi.faults import load_faults
+DESIGN = Path(__file__).resolve().parents[1] / "signatures" / "eha-mbd7-diagnosis.toml"
 
-    specs = load_faults()
-    faults = sorted(specs)
+
+def design_faults(design: Path = DESIGN) -> list[str]:
+    """The faults of the diagnosis library's design (the campaign draws from the same modes)."""
+    from pumpfdi.faults import load_faults
+    from pumpfdi.tomlio import read_toml
+
+    listed = read_toml(design).get("sweep", {}).get("faults")
+    return sorted(listed) if listed else sorted(load_faults())
+
+
+def draw(
+    seed: int, n_healthy: int, n_per_fault: int, n_pairs: int, faults: list[str] | None = None
+) -> list[dict[str, Any]]:
+    """The campaign's cases (deterministic in ``seed`` and the fault list)."""
+    faults = sorted(faults) if faults is not None else design_faults()
     rng = np.random.default_rng(seed)
     cases: list[dict[str, Any]] = []
 

@@ -33,7 +33,7 @@ from ..test_parallel import wait_group_gone
 from .test_library import TINY
 
 ROOT = Path(__file__).resolve().parents[2]
-N_CASES = 8  # 4 seeds x (nominal + 1 fault): the build is still running after the first one
+N_CASES = 16  # 8 seeds x (nominal + 1 fault)
 
 
 @pytest.fixture(scope="module")
@@ -45,7 +45,7 @@ def short_profile(tmp_path_factory: pytest.TempPathFactory) -> Path:
 
 def _args(profile: Path, out: Path) -> list[str]:
     return ["signatures", "build", "--profile", str(profile), "--out", str(out),
-            "--fault-ids", "pressure_sensor_bias", "--severities", "1", "--seeds", "4"]  # fmt: skip
+            "--fault-ids", "pressure_sensor_bias", "--severities", "1", "--seeds", "8"]  # fmt: skip
 
 
 def _start(profile: Path, out: Path) -> subprocess.Popen[bytes]:
@@ -64,11 +64,18 @@ def _start(profile: Path, out: Path) -> subprocess.Popen[bytes]:
             proc.kill()
             raise AssertionError("no case finished in 300 s")
         time.sleep(0.02)
+    # Freeze the whole build (parent and workers) with at least one case stored: on a warm
+    # cache the 60 ms cases finish in milliseconds, and a build that completes before the test
+    # acts on it made this test fail at random (CI, 2026-12-17). Stopped, it still holds its
+    # lock and its pipes; _stop sends the signal first and then lets it run on.
+    os.killpg(proc.pid, signal.SIGSTOP)
     return proc  # at least one case stored, others in flight
 
 
 def _stop(proc: subprocess.Popen[bytes], sig: int) -> str:
     proc.send_signal(sig)
+    if sig != signal.SIGKILL:
+        os.killpg(proc.pid, signal.SIGCONT)  # the pending signal is handled on continuing
     proc.wait(timeout=30)
     _, err = proc.communicate(timeout=5)  # EOF on both pipes: no worker holds them
     assert wait_group_gone(proc.pid, 5.0) == []  # issue 14: no process survives 5 s

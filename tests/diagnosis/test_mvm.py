@@ -21,7 +21,7 @@ from pumpfdi.physics.components import (
     check_valve_opening,
 )
 from pumpfdi.physics.fluid import density_kg_m3, effective_bulk_modulus_pa
-from pumpfdi.physics.orifices import orifice_flow_m3_s
+from pumpfdi.physics.orifices import kidney_slot_area_m2, orifice_flow_m3_s
 from pumpfdi.run import Run
 
 K0, KP, PATM = 1.6e9, 8.0, 101325.0
@@ -268,6 +268,61 @@ def test_leak_free_pump_delivers_displacement_times_speed(pump: ParameterSet) ->
     couette = 1e-9 * 400.0
     assert h[K.M_QA] == pytest.approx(d * 400.0 + couette, rel=1e-9)
     assert h[K.M_QB] == pytest.approx(d * 400.0 + couette, rel=1e-9)
+
+
+def test_coulomb_load_is_the_pistons_pressure_above_the_case(pump: ParameterSet) -> None:
+    # the load of the prototype's friction kernels is every chamber's pressure above the case
+    # (piston forces: SKF bearing loads 003 eq. 1-2, gap pressure shear eq. 3); a chamber is at
+    # its port's pressure while its slot is open (area-weighted when both are), at the mean in
+    # a dead zone, as health.mechanical_loss_torque_n_m takes it
+    g = pump.geometry
+    s = slot_geometry(pump)
+    n = g.n_pistons
+    pa, pb, pc = 88.5e5, 76.6e5, 50e5  # a pre-flight reversal: both lines pressurised
+    th = np.linspace(0.0, 2 * math.pi, 3600, endpoint=False)
+    args = (g.port_width_rad, g.slot_full_area_m2, g.groove_angle_rad, g.groove_area_m2)
+    total = np.zeros_like(th)
+    for i in range(n):
+        phi = th + 2 * math.pi * i / n
+        aa = np.asarray(kidney_slot_area_m2(phi, g.slot_a_start_rad, g.slot_a_end_rad, *args))
+        ab = np.asarray(kidney_slot_area_m2(phi, g.slot_b_start_rad, g.slot_b_end_rad, *args))
+        tot = aa + ab
+        p = np.where(tot > 0, (aa * pa + ab * pb) / np.where(tot > 0, tot, 1.0), 0.5 * (pa + pb))
+        total += p - pc
+    load, dla, dlb, dlc = lw.coulomb_load_pa(pa, pb, pc, s.load_weight_a, s.load_weight_b, 1e4)
+    # 2/n x the revolution-mean sum; a 3600-point grid against slot_geometry's 7200 points
+    # resolves the slot edges to 1e-4 of the load (measured 1.9e-5)
+    assert load == pytest.approx(2.0 / n * float(np.mean(total)), rel=1e-4)
+    assert s.load_weight_a + s.load_weight_b == pytest.approx(1.0, abs=1e-12)
+    # Wilson's |p_A - p_B| only when the low port sits at the case pressure
+    # (to the smoothing, eps^2 / 2 L^2 = 5e-7 here)
+    assert lw.coulomb_load_pa(150e5, pc, pc, 0.5, 0.5, 1e4)[0] == pytest.approx(100e5, rel=1e-6)
+
+    def load_at(v: np.ndarray) -> float:
+        return lw.coulomb_load_pa(v[0], v[1], v[2], s.load_weight_a, s.load_weight_b, 1e4)[0]
+
+    fd = [_fd(load_at, [pa, pb, pc], k, abs_=50.0) for k in range(3)]
+    np.testing.assert_allclose([dla, dlb, dlc], fd, rtol=1e-8)  # linear away from s = 0
+
+
+def test_friction_torque_follows_the_kernels_in_a_reversal(
+    model: MeanValueModel, pump: ParameterSet, theta: np.ndarray
+) -> None:
+    # at a pre-flight reversal (108 rad/s, 88.5 / 76.6 bar over a 50 bar case) the prototype's
+    # loss torque from its kernels is 48 mN m; a Coulomb term on |p_A - p_B| gave 15 mN m
+    # (-68 %). Loaded by the pistons' pressure above the case it gives 37 mN m: the rest is the
+    # speed law (SKF rolling torque ~ (nu n)^0.6 against Wilson's linear c_v w, fitted at
+    # 3/4 and full speed), hence 25 %; at full speed the two agree within 2 % (measured 0.8 %)
+    w, pa, pb = np.array([107.9, 418.9]), np.array([88.5e5, 156e5]), np.array([76.6e5, 50e5])
+    pts = hp.OperatingPoints(w, pa, pb, np.full(2, 50e5), np.full(2, 313.15))
+    kernel = hp.mechanical_loss_torque_n_m(pump, pts)
+    for k, rel in ((0, 0.25), (1, 0.02)):
+        x = np.concatenate([[pts.p_a_pa[k], pts.p_b_pa[k], 50e5, 50e5], theta])
+        u = model.inputs(pts.speed_rad_s[k], 313.15)[0]
+        x0 = x.copy()
+        x0[K.C_V] = x0[K.C_F] = 0.0
+        friction = model.measure(x, u)[0][K.M_TQ] - model.measure(x0, u)[0][K.M_TQ]
+        assert friction == pytest.approx(kernel[k], rel=rel), k
 
 
 def test_slot_geometry_of_the_eha_pump(pump: ParameterSet) -> None:

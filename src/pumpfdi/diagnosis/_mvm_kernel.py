@@ -85,6 +85,8 @@ CONSTANT_NAMES: Final[tuple[str, ...]] = (
     "torque_map_speed_rad_s",
     "torque_map_dp_pa",
     *(f"torque_map_{d}_{j}_{k}_n_m" for d in ("fwd", "rev") for j in range(6) for k in range(2)),
+    "load_weight_a",
+    "load_weight_b",
 )
 K_D: Final = 0
 K_NP: Final = 1
@@ -120,6 +122,8 @@ K_TMW: Final = 30
 K_TMP: Final = 31
 K_TM: Final = 32
 TM_SPEEDS: Final = 6  # torque map speed nodes 0, 1/4, ..., 5/4 of torque_map_speed_rad_s
+K_LWA: Final = K_TM + 4 * TM_SPEEDS
+K_LWB: Final = K_LWA + 1
 NC: Final = len(CONSTANT_NAMES)
 
 LOAD_ORIFICE: Final = 0
@@ -481,19 +485,19 @@ def evaluate(
     hj[M_QD, PC] = (c[K_GCA] * fcs + qca * 0.5 * dr_c) / r_c - qca * fcs * dr_c / (r_c * r_c)
     hj[M_QD, PS] = (-c[K_GCA] * fcs + qca * 0.5 * dr_s) / r_c
     # shaft torque: displacement torque, hydraulic torque map (chamber model), Wilson viscous
-    # and Coulomb friction
+    # and Coulomb friction, the Coulomb term loaded by the pistons' pressure above the case
     dp = pa - pb
-    eps = c[K_DPS]
-    adp = math.sqrt(dp * dp + eps * eps)
     oms = c[K_OMS]
     sg = om / math.sqrt(om * om + oms * oms)
     d = c[K_D]
     th, dth = _torque_map(c, om, dp)
-    h[M_TQ] = c[K_DT] * dp + th + x[C_V] * mur * om + x[C_F] * d * adp * sg
-    hj[M_TQ, PA] = c[K_DT] + dth + x[C_F] * d * dp / adp * sg
-    hj[M_TQ, PB] = -hj[M_TQ, PA]
+    ld, dla, dlb, dlc = lw.coulomb_load_pa(pa, pb, pc, c[K_LWA], c[K_LWB], c[K_DPS])
+    h[M_TQ] = c[K_DT] * dp + th + x[C_V] * mur * om + x[C_F] * d * ld * sg
+    hj[M_TQ, PA] = c[K_DT] + dth + x[C_F] * d * dla * sg
+    hj[M_TQ, PB] = -c[K_DT] - dth + x[C_F] * d * dlb * sg
+    hj[M_TQ, PC] = x[C_F] * d * dlc * sg
     hj[M_TQ, C_V] = mur * om
-    hj[M_TQ, C_F] = d * adp * sg
+    hj[M_TQ, C_F] = d * ld * sg
 
 
 @njit(cache=True, inline="always")

@@ -112,6 +112,30 @@ def compression_integral(
 
 
 @register_jitable
+def coulomb_load_pa(
+    pa: float, pb: float, pc: float, wa: float, wb: float, eps: float
+) -> tuple[float, float, float, float]:
+    """Pressure that loads the Coulomb friction: the pistons' mean pressure above the case.
+
+    ``L = sqrt(s^2 + eps^2)``, ``s = 2 (w_A (p_A - p_C) + w_B (p_B - p_C))``: the load-dependent
+    losses of the prototype are driven by the piston forces ``(p_i - p_C)(A_p + pi r h0)`` of
+    every chamber (SKF bearing loads ``003`` eq. 1-2 and the gaps' pressure shear, eq. 3
+    second row; :func:`pumpfdi.diagnosis.health.mechanical_loss_torque_n_m`), i.e. by the
+    pressure of both ports above the case, not by ``p_A - p_B``. ``w_A, w_B`` are the
+    revolution-mean weights of the ports in a chamber's pressure (``w_A + w_B = 1``,
+    :class:`pumpfdi.diagnosis.mvm.SlotGeometry`); the factor 2 makes ``L = p_A - p_B`` for a
+    pump whose low-pressure port sits at the case pressure (Wilson's ``|dp|``). ``eps`` keeps
+    the Jacobian bounded at ``s = 0``.
+
+    Returns ``(L, dL/dp_A, dL/dp_B, dL/dp_C)`` in [Pa], [-], [-], [-].
+    """
+    s = 2.0 * (wa * (pa - pc) + wb * (pb - pc))
+    m = math.sqrt(s * s + eps * eps)
+    ds = s / m
+    return m, 2.0 * wa * ds, 2.0 * wb * ds, -2.0 * (wa + wb) * ds
+
+
+@register_jitable
 def orifice(
     area: float, dp: float, rho: float, cd: float, dpl: float
 ) -> tuple[float, float, float]:

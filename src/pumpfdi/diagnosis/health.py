@@ -26,7 +26,9 @@ parameter                          equivalent in the prototype
                                    reported as ``bulk_modulus_eff_pa`` (at the charge pressure)
 ``viscous_friction_n_m_s_rad``     Wilson viscous term ``c_v`` of the mechanical loss torque
 ``coulomb_friction_coefficient``   Wilson Coulomb term ``C_f``: loss torque per unit displacement
-                                   torque ``D |p_A - p_B|``
+                                   torque ``D L`` of the pistons' load pressure ``L`` above the
+                                   case (``_mvm_laws.coulomb_load_pa``; ``|p_A - p_B|`` when the
+                                   low port is at the case pressure)
 ``p_a_bias_pa``                    offset of the port A pressure sensor (0 when healthy; the
                                    offset of a ``pressure_sensor_bias`` fault)
 ``accumulator_capacitance_m3_pa``  gas capacitance ``dV/dp`` of the charge accumulator at the
@@ -44,7 +46,7 @@ The friction equivalents are the least-squares projection, over the run's operat
 the mechanical loss torque that the physics kernels give for the parameter set (piston gap
 viscous and pressure-shear forces, ``003`` eq. 3 second row; barrel viscous moment, ``003``
 eq. 4; SKF bearing friction with the piston-force loads, ``003`` eq. 1-2) onto the Wilson basis
-``[c_v w, C_f D |dp| sgn(w)]`` of the mean-value model (W. E. Wilson, *Positive-displacement
+``[c_v w, C_f D L sgn(w)]`` of the mean-value model (W. E. Wilson, *Positive-displacement
 pumps and fluid motors*, Pitman 1950; N. D. Manring, *Fluid Power Pumps and Motors*,
 McGraw-Hill 2013, ch. 3).
 """
@@ -60,7 +62,13 @@ import numpy as np
 import numpy.typing as npt
 
 from pumpfdi.diagnosis import _mvm_laws as lw
-from pumpfdi.diagnosis.mvm import DP_SMOOTHING_PA, fluid_of, model_arrays, piston_couette_m3_rad
+from pumpfdi.diagnosis.mvm import (
+    DP_SMOOTHING_PA,
+    fluid_of,
+    model_arrays,
+    piston_couette_m3_rad,
+    slot_geometry,
+)
 from pumpfdi.params import ParameterSet
 from pumpfdi.physics.bearings import bearing_friction_torque_n_m
 from pumpfdi.physics.components import accumulator_capacitance_m3_pa, check_valve_area_m2
@@ -347,16 +355,29 @@ def friction_basis(
     Returns
     -------
     ndarray
-        ``(k, 2)``: ``mu/mu_ref w`` and ``D sqrt(dp^2 + eps^2) w / sqrt(w^2 + w_s^2)``. [SI]
+        ``(k, 2)``: ``mu/mu_ref w`` and ``D L w / sqrt(w^2 + w_s^2)`` with the Coulomb load
+        ``L`` of ``_mvm_laws.coulomb_load_pa`` (the mean-value model's own law). [SI]
     """
     opt = options or ModelOptions()
     fl = fluid_of(pump, opt)
+    sgeo = slot_geometry(pump)
     w = np.asarray(points.speed_rad_s, dtype=float)
     mur = fl.viscosity_pa_s(points.temp_k) / float(fl.viscosity_pa_s(reference_temp_k))
-    dp = np.asarray(points.p_a_pa, dtype=float) - np.asarray(points.p_b_pa, dtype=float)
+    pa, pb, pc = np.broadcast_arrays(
+        np.asarray(points.p_a_pa, dtype=float),
+        np.asarray(points.p_b_pa, dtype=float),
+        np.asarray(points.p_case_pa, dtype=float),
+    )
+    load = np.array(
+        [
+            lw.coulomb_load_pa(float(a), float(b), float(c), sgeo.load_weight_a,
+                               sgeo.load_weight_b, DP_SMOOTHING_PA)[0]
+            for a, b, c in zip(pa.ravel(), pb.ravel(), pc.ravel(), strict=True)
+        ]
+    ).reshape(pa.shape)  # fmt: skip
     sg = w / np.sqrt(w * w + opt.speed_smoothing_rad_s**2)
     d = pump.geometry.displacement_m3_rad
-    return np.stack([mur * w, d * np.sqrt(dp * dp + DP_SMOOTHING_PA**2) * sg], axis=1)
+    return np.stack([mur * w, d * load * sg], axis=1)
 
 
 def friction_equivalent(

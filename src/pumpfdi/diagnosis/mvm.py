@@ -31,9 +31,15 @@ the same way):
 * torque: ``D_t (p_A - p_B)`` plus the hydraulic loss of the kidney slots (a map from the
   piston-level chamber model, :func:`chamber_calibration`), plus Wilson's viscous and Coulomb
   friction
-  ``c_v w + C_f D |p_A - p_B| sgn(w)`` (W. E. Wilson, *Positive-displacement pumps and fluid
+  ``c_v w + C_f D L sgn(w)`` (W. E. Wilson, *Positive-displacement pumps and fluid
   motors*, 1950; N. D. Manring, *Fluid Power Pumps and Motors*, McGraw-Hill 2013, ch. 3;
-  McCandlish & Dorey, Proc. IMechE 198B, 1984, doi:10.1243/PIME_PROC_1984_198_070_02).
+  McCandlish & Dorey, Proc. IMechE 198B, 1984, doi:10.1243/PIME_PROC_1984_198_070_02). The
+  Coulomb load ``L = 2 (w_A (p_A - p_C) + w_B (p_B - p_C))`` (``_mvm_laws.coulomb_load_pa``)
+  is what loads the prototype's friction kernels: the piston forces, i.e. every chamber's
+  pressure above the case (SKF bearing loads ``003`` eq. 1-2, the gaps' pressure shear
+  eq. 3). It is Wilson's ``|p_A - p_B|`` only while the low-pressure port sits at the case
+  pressure; in a reversal both lines are pressurised and ``|p_A - p_B|`` missed up to 60 % of
+  the loss torque (33 mN m of 48 at 108 rad/s, 88.5 / 76.6 bar on the pre-flight profile).
 
 Discretisation: backward Euler with (backtracking) Newton iterations at the log sample interval
 (the case and an open check valve are stiff, time constants of 10-30 us), so the discrete
@@ -67,8 +73,9 @@ LOADS: Final = ("orifice", "ports")
 MEASUREMENTS: Final = K.MEASUREMENTS
 #: Node pressure state names.
 NODE_NAMES: Final = ("p_a_pa", "p_b_pa", "p_case_pa", "p_acc_pa")
-#: Width of the smooth |p_A - p_B| of the Coulomb term. Assumed 0.1 bar: below any pressure
-#: sensor's resolution that matters here, wide enough to keep the torque Jacobian bounded. [Pa]
+#: Width of the smooth magnitude of the Coulomb load (``_mvm_laws.coulomb_load_pa``). Assumed
+#: 0.1 bar: below any pressure sensor's resolution that matters here, wide enough to keep the
+#: torque Jacobian bounded. [Pa]
 DP_SMOOTHING_PA: Final = 1e4
 _ANGLE_POINTS: Final = 7200
 
@@ -113,6 +120,10 @@ class SlotGeometry:
         (the volume that is compressed or expanded when a chamber changes port). [m3]
     open_sin3 : float
         ``int |sin(phi)|^3 dphi`` over the fully open part of both slots. [-]
+    load_weight_a, load_weight_b : float
+        Revolution-mean weight of port A / B in a chamber's pressure: its share of the open
+        slot area where a slot is open, one half in a dead zone (the chamber pressure of
+        :func:`pumpfdi.diagnosis.health.mechanical_loss_torque_n_m`); they add up to 1. [-]
     """
 
     angle_rad: Array
@@ -125,6 +136,8 @@ class SlotGeometry:
     odc_m3: float
     idc_m3: float
     open_sin3: float
+    load_weight_a: float
+    load_weight_b: float
 
 
 def slot_geometry(pump: ParameterSet) -> SlotGeometry:
@@ -175,6 +188,8 @@ def slot_geometry(pump: ParameterSet) -> SlotGeometry:
             chamber_volume_m3(ang, g.stroke_amplitude_m, g.piston_area_m2, g.dead_volume_m3)
         )
 
+    tot = area_a + area_b
+    weight_a = np.where(tot > 0.0, area_a / np.where(tot > 0.0, tot, 1.0), 0.5)
     full = (area_a >= g.slot_full_area_m2 * (1 - 1e-9)) | (
         area_b >= g.slot_full_area_m2 * (1 - 1e-9)
     )
@@ -189,6 +204,8 @@ def slot_geometry(pump: ParameterSet) -> SlotGeometry:
         odc_m3=dead_centre_volume(0.0),
         idc_m3=dead_centre_volume(math.pi),
         open_sin3=float(np.sum(np.abs(s[full]) ** 3) * dth),
+        load_weight_a=float(np.mean(weight_a)),
+        load_weight_b=float(1.0 - np.mean(weight_a)),
     )
 
 
@@ -357,7 +374,8 @@ def chamber_calibration(
     >>> from pumpfdi.params import load_pump
     >>> cal = chamber_calibration(load_pump("eha-mbd7"), speed_rad_s=418.9, dp_pa=98.5e5,
     ...                           temp_k=313.15, charge_pa=50e5)
-    >>> # prototype, ports load, 4000 rpm, 98.5 bar: 0.021 (forward), 0.012 N m (reverse)
+    >>> # prototype (ports load, 4000 rpm, 98.5 bar, rtol 1e-6; revolution-mean chamber
+    >>> # pressure torque less D_t dp): 0.0205 (forward), 0.0134 N m (reverse)
     >>> [round(float(t), 3) for t in cal.torque_n_m[:, 4, 1]]
     [0.021, 0.012]
     """
@@ -505,6 +523,8 @@ def model_constants(
         for j in range(K.TM_SPEEDS):
             for k in range(2):
                 values[f"torque_map_{d}_{j}_{k}_n_m"] = float(tm[i, j, k])
+    values["load_weight_a"] = sg.load_weight_a
+    values["load_weight_b"] = sg.load_weight_b
     c = np.array([float(values[name]) for name in K.CONSTANT_NAMES], dtype=np.float64)
     if not np.all(np.isfinite(c)):
         bad = [k for k, v in zip(K.CONSTANT_NAMES, c, strict=True) if not math.isfinite(v)]

@@ -171,12 +171,15 @@ def test_an_mcap_folder_is_watched_for_new_files(tmp_path: Path):
 
 
 def test_a_log_is_replayed_at_real_time_or_as_fast_as_possible(tmp_path: Path):
-    frames = check_frames(0.0, 0.3) + check_frames(1.5, 0.3)[:90]
+    # a long silent gap between the two checks: at speed 2 the replay must wait half of it,
+    # as fast as possible it must not (a margin that the decoding time of a loaded machine does
+    # not eat: with a 1.5 s gap this test failed under load, 2026-12-18)
+    frames = check_frames(0.0, 0.3) + check_frames(8.0, 0.3)[:90]
     log = tmp_path / "check.asc"
     with can.Logger(str(log)) as w:
         for f in frames:
             w.on_message_received(f)
-    span = frames[-1].timestamp - frames[0].timestamp  # about 1.3 s of bus time
+    span = frames[-1].timestamp - frames[0].timestamp  # about 8 s of bus time
     timings = {}
     for speed in (2.0, None):
         mon = Monitor(FakeEngine(), "eha-can-example", name=f"r{speed}", backpressure=True)
@@ -192,7 +195,7 @@ def test_a_log_is_replayed_at_real_time_or_as_fast_as_possible(tmp_path: Path):
     # at speed 2 the replay follows the log's clock (half its span, less one pacing step of
     # 64 frames); as fast as possible it does not wait at all
     assert timings[2.0] >= span / 2 - 0.05
-    assert timings[None] < timings[2.0]
+    assert timings[None] < span / 2 - 0.05
 
 
 def test_threads_do_not_outlive_their_sources():

@@ -170,3 +170,38 @@ def test_fault_classifier_gives_calibrated_probabilities_on_separable_classes() 
     classes = list(clf.classes_)
     assert p[0, classes.index("a")] > 0.9 and p[1, classes.index("b")] > 0.9
     assert np.allclose(p.sum(axis=1), 1.0)
+
+
+def test_severity_interval_covers_severities_between_the_library_levels() -> None:
+    # a library holds a few severity levels (0.2 / 0.45 / 0.7 / 1); a pump's severity lies
+    # between them. The interval's errors come from leaving whole levels out, so fresh
+    # severities drawn from 0.15-1 are covered at least at the nominal 90 % (conservative: 100 %
+    # here, half-width 0.23; shuffled folds give 0.11 and 90 % on this smooth synthetic
+    # signature, but 26 % on the held-out campaign's runs, where every shuffled-out row had a
+    # twin at its level and condition)
+    rng = np.random.default_rng(8)
+
+    def rows(s: np.ndarray) -> np.ndarray:
+        n = s.size
+        sig = np.column_stack([12 * s**2, -8 * s, np.zeros(n)])
+        return sig + rng.standard_normal((n, 3))
+
+    s = np.repeat([0.2, 0.45, 0.7, 1.0], 30)
+    reg = SeverityRegressor(n_features=2, coverage=0.9).fit(rows(s), s)
+    st = rng.uniform(0.15, 1.0, 400)
+    lo, hi = reg.predict_interval(rows(st)).T
+    assert float(np.mean((st >= lo) & (st <= hi))) >= 0.86
+
+
+def test_detector_correlation_shrinkage_runs_from_full_to_diagonal() -> None:
+    rng = np.random.default_rng(9)
+    a = rng.standard_normal((500, 1))
+    x = np.hstack([a + 0.1 * rng.standard_normal((500, 1)), a, rng.standard_normal((500, 2))])
+    probe = np.array([[1.0, -1.0, 0.0, 0.0]])  # breaks the correlation of columns 0 and 1
+    d2 = [HealthDetector(covariance="full", correlation_shrinkage=lam).fit(x).statistic(probe)[0]
+          for lam in (0.0, 0.5, 1.0)]  # fmt: skip
+    diag = HealthDetector(covariance="diagonal").fit(x).statistic(probe)[0]
+    assert d2[0] > d2[1] > d2[2]  # the less the correlation is trusted, the smaller d2
+    assert d2[2] == pytest.approx(diag, rel=0.05)  # lambda 1: the (shrunk) variances only
+    with pytest.raises(ValueError, match="correlation_shrinkage must be in"):
+        HealthDetector(correlation_shrinkage=1.5).fit(x)

@@ -93,6 +93,12 @@ class HealthDetector(OutlierMixin, BaseEstimator):  # type: ignore[misc]
         standardised residuals); ``auto``: full when there are at least
         :data:`ROWS_PER_DIM` healthy rows per feature, else diagonal (a 30-dimensional
         covariance from a few dozen rows makes a new healthy run look far off).
+    correlation_shrinkage : float
+        ``lambda`` in [0, 1] of a full covariance ``(1 - lambda) S + lambda diag(S)``: how far
+        the correlations between residuals are trusted (0: as estimated; 1: diagonal).
+        Residuals computed out-of-condition on a sweep grid are correlated by the
+        surrogate's error at each left-out grid point, a structure a Run between the grid
+        points does not share (see :data:`pumpfdi.diagnosis.diagnoser.DETECTOR_SHRINKAGE`).
 
     Attributes
     ----------
@@ -111,11 +117,16 @@ class HealthDetector(OutlierMixin, BaseEstimator):  # type: ignore[misc]
     """
 
     def __init__(
-        self, false_alarm_rate: float = 0.01, n_splits: int = 5, covariance: str = "auto"
+        self,
+        false_alarm_rate: float = 0.01,
+        n_splits: int = 5,
+        covariance: str = "auto",
+        correlation_shrinkage: float = 0.0,
     ) -> None:
         self.false_alarm_rate = false_alarm_rate
         self.n_splits = n_splits
         self.covariance = covariance
+        self.correlation_shrinkage = correlation_shrinkage
 
     def _cov(self, x: FloatArray) -> tuple[FloatArray, FloatArray]:
         n, p = x.shape
@@ -124,7 +135,9 @@ class HealthDetector(OutlierMixin, BaseEstimator):  # type: ignore[misc]
         full = self.covariance == "full" or (self.covariance == "auto" and n >= ROWS_PER_DIM * p)
         if full:
             lw = LedoitWolf().fit(x)
-            return lw.location_, np.linalg.pinv(lw.covariance_)
+            lam = float(self.correlation_shrinkage)
+            cov = (1.0 - lam) * lw.covariance_ + lam * np.diag(np.diag(lw.covariance_))
+            return lw.location_, np.linalg.pinv(cov)
         var = np.var(x, axis=0)
         var = np.where(var > 0.0, var, 1.0)
         return x.mean(axis=0), np.diag(1.0 / var)
@@ -161,6 +174,10 @@ class HealthDetector(OutlierMixin, BaseEstimator):  # type: ignore[misc]
             raise ValueError(f"false_alarm_rate must be in (0, 1), got {self.false_alarm_rate!r}")
         if self.covariance not in ("auto", "full", "diagonal"):
             raise ValueError(f"covariance must be auto, full or diagonal, got {self.covariance!r}")
+        if not 0.0 <= float(self.correlation_shrinkage) <= 1.0:
+            raise ValueError(
+                f"correlation_shrinkage must be in [0, 1], got {self.correlation_shrinkage!r}"
+            )
         if not (isinstance(self.n_splits, (int, np.integer)) and self.n_splits >= 2):
             raise ValueError(f"n_splits must be an int >= 2, got {self.n_splits!r}")
         n = x.shape[0]

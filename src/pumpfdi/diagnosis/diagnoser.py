@@ -58,13 +58,33 @@ from pumpfdi.errors import InputError
 FloatArray = npt.NDArray[np.float64]
 
 #: Version of the diagnosis models (enters the provenance and the fit cache key).
-MODEL_VERSION: Final = "1.0.0"
+MODEL_VERSION: Final = "1.1.0"
 #: Condition columns, in order, when present and varying in the library's healthy rows.
 CONDITION_COLUMNS: Final = ("temp_mean_k", "cond_charge_pa", "speed_mean_rad_s")
 #: Indicator columns that describe the test, not the pump's health.
 NOT_FEATURES: Final = frozenset({"duration_s", "speed_mean_rad_s", "temp_mean_k"})
 #: A candidate feature NaN in more healthy rows than this is not used. [-]
 MAX_HEALTHY_NAN: Final = 0.05
+#: Correlation shrinkage of the Mahalanobis detector's covariance, ``lambda`` of
+#: :class:`~pumpfdi.diagnosis.detect.HealthDetector`: 1, the residuals' variances only. With
+#: the Ledoit-Wolf covariance as estimated (``lambda = 0``) the held-out campaign's healthy
+#: runs between the library's grid points gave a median ``d^2`` of 50 against 22 for the
+#: library's own out-of-condition rows, and 57 % false alarms: the out-of-condition residuals
+#: of the 15 seeds of a left-out grid point share that point's surrogate error, which
+#: correlates the indicators in a way an off-grid Run does not, so the correlations of a sweep
+#: grid's residuals are not trusted at all. Measured (benchmarks/RESULTS.md "Diagnosis
+#: accuracy", Mahalanobis alone, 200 healthy runs and 140 single faults >= 0.25 of campaign
+#: 20261217): lambda 0 / 0.5 / 0.75 / 1 -> false alarms 67 / 5 / 1 / 0 %, detection
+#: 99 / 94 / 93 / 90 %; 0.75 then gave 3 % false alarms on campaign 20261218, so 1; the
+#: number quoted for it is from the unseen campaign 20261219.
+DETECTOR_SHRINKAGE: Final = 1.0
+#: Whether the isolation classifier's "not healthy" probability joins the Mahalanobis
+#: statistic in the healthy-or-not decision (the smaller of their conformal p-values). Off:
+#: on campaign 20261217 the classifier branch alone called 4 % of the healthy runs faulty
+#: (its out-of-condition calibration, like the covariance above, does not transfer to runs
+#: between the grid points), taking the false alarms from 1 % to 5 % for +2 points of
+#: detection (93 -> 95 % of single faults >= 0.25). ``p_classifier`` is still reported.
+DETECT_WITH_CLASSIFIER: Final = False
 #: Faults whose out-of-condition confusion with another exceeds this form a group. [-]
 CONFUSION_GROUP: Final = 0.10
 #: Test phase of each indicator family (where the signature is made; used to say which
@@ -389,9 +409,9 @@ class Diagnoser:
         groups = self._groups(t)
         healthy = labels == HEALTHY
         zh = np.nan_to_num(z[healthy], nan=0.0)
-        detector = HealthDetector(self.false_alarm_rate, self.n_splits).fit(
-            zh, groups=groups[healthy]
-        )
+        detector = HealthDetector(
+            self.false_alarm_rate, self.n_splits, correlation_shrinkage=DETECTOR_SHRINKAGE
+        ).fit(zh, groups=groups[healthy])
         _, counts = np.unique(labels, return_counts=True)
         folds = int(min(self.n_splits, max(2, counts.min())))
         trainable = np.isin(labels, np.unique(labels)[counts >= folds])
@@ -399,13 +419,10 @@ class Diagnoser:
         confusion, fault_groups, p_not_healthy, det_clf = self._confusion(z, labels, groups)
         cal_d2 = np.sort(detector.oof_scores_)
         cal_c = np.sort(p_not_healthy[healthy])
-        p_cal = np.column_stack(
-            [
-                rank_p_value(cal_d2, detector.oof_scores_),
-                rank_p_value(cal_c, p_not_healthy[healthy]),
-            ]
-        )
-        p_threshold = combined_threshold(p_cal, self.false_alarm_rate)
+        branches = [rank_p_value(cal_d2, detector.oof_scores_)]
+        if DETECT_WITH_CLASSIFIER:
+            branches.append(rank_p_value(cal_c, p_not_healthy[healthy]))
+        p_threshold = combined_threshold(np.column_stack(branches), self.false_alarm_rate)
         severity: dict[str, SeverityRegressor] = {}
         sev1 = t["severity_1"].to_numpy(dtype=float)
         sev2 = (
@@ -538,7 +555,7 @@ class Diagnoser:
         dc = models.detect_classifier
         c = 1.0 - dc.predict_proba(z)[:, list(dc.classes_).index(HEALTHY)]
         p_d, p_c = rank_p_value(models.cal_d2, d2), rank_p_value(models.cal_c, c)
-        p = np.minimum(p_d, p_c)
+        p = np.minimum(p_d, p_c) if DETECT_WITH_CLASSIFIER else p_d
         out: dict[str, Any] = {
             "statistic": d2,
             "p_value": p,

@@ -13,7 +13,13 @@ The interval is split-free *CV+ conformal* in its simple form (Barber, Candes, R
 Tibshirani, "Predictive inference with the jackknife+", Ann. Statist. 49(1), 2021,
 doi:10.1214/20-AOS1965): the absolute out-of-fold errors of ``n`` library rows give the
 half-width ``q`` = their ``ceil((n + 1) coverage)``-th smallest value, and the interval is
-``[s - q, s + q]`` clipped to [0, 1].
+``[s - q, s + q]`` clipped to [0, 1]. The folds leave whole *severity levels* out (a library
+holds a few, e.g. 0.2 / 0.45 / 0.7 / 1): a diagnosed pump's severity lies between them, and
+with shuffled folds every left-out row had a twin at the same severity in the training rows,
+so the errors, and the intervals, were those of the grid, not of a severity between its
+levels (measured: 26 % coverage of the 90 % intervals on held-out severities drawn from
+0.15-1, benchmarks/RESULTS.md "Diagnosis accuracy"). Leaving a level out interpolates over
+twice the level spacing, or extrapolates at the end levels: a conservative error.
 """
 
 from __future__ import annotations
@@ -29,6 +35,10 @@ from sklearn.utils.validation import check_is_fitted, validate_data
 from pumpfdi.diagnosis.classify import COMPRESS_SCALE
 
 FloatArray = npt.NDArray[np.float64]
+
+#: Distinct severity levels from which the interval's folds leave one level out (fewer:
+#: shuffled folds). [-]
+MIN_LEVELS = 3
 
 
 def conformal_halfwidth(abs_errors: FloatArray, coverage: float) -> float:
@@ -131,7 +141,7 @@ class SeverityRegressor(RegressorMixin, BaseEstimator):  # type: ignore[misc]
         SeverityRegressor
             ``self``.
         """
-        from sklearn.model_selection import KFold
+        from sklearn.model_selection import KFold, LeaveOneGroupOut
 
         x, yv = validate_data(self, X, y, dtype=np.float64, ensure_all_finite="allow-nan",
                               y_numeric=True)  # fmt: skip
@@ -155,11 +165,16 @@ class SeverityRegressor(RegressorMixin, BaseEstimator):  # type: ignore[misc]
         self.gp_ = self._fit_core(x, yv)
         errors = np.full(n, np.nan)
         k = min(int(self.n_splits), n)
+        levels = np.round(yv, 6)
+        if np.unique(levels).size >= MIN_LEVELS:
+            split = LeaveOneGroupOut().split(x, groups=levels)
+        else:
+            split = KFold(max(k, 2), shuffle=True, random_state=0).split(x) if k >= 2 else iter(())
         if k >= 2 and n >= 4:
             # the folds refit the GP with the kernel hyper-parameters of the full fit (chosen
             # by marginal likelihood on all rows, not by these errors): 6x cheaper than a
             # search per fold, at the price of a slightly optimistic interval
-            for train, test in KFold(k, shuffle=True, random_state=0).split(x):
+            for train, test in split:
                 gp = self._fit_core(x[train], yv[train], self.gp_.kernel_)
                 errors[test] = np.abs(gp.predict(self._prep(x[test])) - yv[test])
         self.oof_abs_error_ = errors

@@ -197,3 +197,17 @@ def test_missing_library_is_one_clear_error(tmp_path: Path) -> None:
     (tmp_path / "empty").mkdir()
     with pytest.raises(InputError, match="not a signature library"):
         open_library(tmp_path / "empty")
+
+
+def test_a_shipped_library_opens_by_its_bare_name_from_any_folder(tmp_path, monkeypatch) -> None:
+    # `pumpfdi diagnose --library eha-mbd7-diagnosis` / `pumpfdi serve --library ...` name a
+    # shipped library; a folder of that name in the working directory still wins
+    from pumpfdi.resources import signatures_dir
+    from pumpfdi.signatures.library import open_library
+
+    monkeypatch.chdir(tmp_path)
+    lib = open_library("eha-mbd7")
+    assert lib.path == Path(str(signatures_dir())) / "eha-mbd7"
+    (tmp_path / "eha-mbd7").mkdir()  # a local folder, not a library: named in the error
+    with pytest.raises(InputError, match="eha-mbd7: not a signature library"):
+        open_library("eha-mbd7")

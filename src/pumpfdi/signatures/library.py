@@ -471,7 +471,8 @@ def open_library(lib: str | os.PathLike[str] | None = None, name: str = "eha-mbd
     Parameters
     ----------
     lib : path or None
-        Library folder; ``None`` opens ``signatures/<name>`` (via
+        Library folder; a bare name that is no folder in the working directory is a shipped
+        library's name; ``None`` opens ``signatures/<name>`` (via
         :func:`pumpfdi.resources.signatures_dir`).
     name : str
         Shipped library name when ``lib`` is ``None``.
@@ -486,11 +487,16 @@ def open_library(lib: str | os.PathLike[str] | None = None, name: str = "eha-mbd
     InputError
         Missing folder, manifest or unreadable dataset.
     """
-    if lib is None:
-        from pumpfdi.resources import signatures_dir
+    from pumpfdi.resources import signatures_dir
 
+    if lib is None:
         lib = Path(str(signatures_dir())) / name
     path = Path(lib)
+    if not path.is_dir() and len(path.parts) == 1:
+        # a bare name that is no folder here: a shipped library (`--library eha-mbd7-diagnosis`)
+        shipped = Path(str(signatures_dir())) / path
+        if shipped.is_dir():
+            path = shipped
     manifest = read_manifest(path)
     return Library(path, manifest, read_table(path))
 

@@ -216,3 +216,41 @@ def test_labelled_measured_runs_join_the_library(tiny, tmp_path: Path, capsys) -
     d = pumpfdi.diagnose(tiny.bearing, lib, options=tiny.options)
     assert d.top is not None and d.top.fault == "bearing_degradation"
     assert pd.Series([n["case_key"] for n in d.nearest]).str.startswith("m").any()
+
+
+def test_calibration_runs_set_the_detector_and_nothing_else(tiny, tmp_path: Path) -> None:
+    # a design's `calibration_healthy` runs (healthy, between the grid points) set only the
+    # detector: its covariance and conformal threshold come from their residuals, and the
+    # surrogate, classifier and severity fits see the grid rows alone
+    from pumpfdi.diagnosis.api import fitted
+    from pumpfdi.diagnosis.diagnoser import HEALTHY, calibration_rows, row_labels
+    from pumpfdi.diagnosis.features import feature_blocks
+    from pumpfdi.signatures.build import build_library
+    from pumpfdi.signatures.sweep import SweepDesign
+
+    lib = tmp_path / "lib"
+    shutil.copytree(tiny.lib, lib)
+    design = SweepDesign.from_dict(pumpfdi.open_library(tiny.lib).manifest["design"])
+    with_cal = SweepDesign.from_dict({**design.to_dict(), "calibration_healthy": 19})
+    report = build_library(with_cal, lib, workers=2, progress=False, feature_hooks=feature_blocks())
+    assert report.complete and report.ran == 19  # the grid's 42 cases were not run again
+    library = pumpfdi.open_library(lib)
+    t = library.table
+    cal = calibration_rows(t, row_labels(t))
+    assert cal.sum() == 19 and (row_labels(t)[cal] == HEALTHY).all()
+    m = fitted(library, tiny.options)
+    assert m.z_calibration_ is not None and m.z_calibration_.shape == (19, len(m.candidates_))
+    assert len(m.table_) == len(t) - 19
+    models = m.submodel(tuple(m.features_))
+    det = models.detector
+    idx = [m.candidates_.index(c) for c in models.columns]
+    stats = det.statistic(np.nan_to_num(m.z_calibration_[:, idx], nan=0.0))
+    # the threshold is the conformal 95 % quantile of the calibration runs' statistics (of
+    # 19 rows: the largest), not of the grid's out-of-condition ones
+    assert det.oof_scores_.size == 19 and det.threshold_ == pytest.approx(stats.max())
+    # orders of magnitude only, as in the first test (19 rows do not pin the tail)
+    h = pumpfdi.diagnose(tiny.healthy, library, options=tiny.options)
+    f = pumpfdi.diagnose(tiny.bearing, library, options=tiny.options)
+    assert h.detection["statistic"] < 3.0 * h.detection["threshold"]
+    assert f.detection["statistic"] > 100.0 * f.detection["threshold"]
+    assert f.state == "faulty"

@@ -205,3 +205,20 @@ def test_detector_correlation_shrinkage_runs_from_full_to_diagonal() -> None:
     assert d2[2] == pytest.approx(diag, rel=0.05)  # lambda 1: the (shrunk) variances only
     with pytest.raises(ValueError, match="correlation_shrinkage must be in"):
         HealthDetector(correlation_shrinkage=1.5).fit(x)
+
+
+def test_recalibrated_threshold_holds_the_rate_on_runs_like_the_calibration_rows() -> None:
+    # split conformal: the covariance fitted on rows unlike the diagnosed runs (here half the
+    # scatter), the threshold from held-apart rows like them. Without it, false alarms on the
+    # wider runs explode; with it, the rate is back at alpha (200 calibrations of 300 rows,
+    # 2000 fresh rows each; Monte-Carlo sd about 0.02 %)
+    rng = np.random.default_rng(10)
+    plain, split = [], []
+    for _ in range(200):
+        det = HealthDetector(false_alarm_rate=0.01).fit(0.5 * rng.standard_normal((300, 5)))
+        fresh = rng.standard_normal((2000, 5))
+        plain.append(float(np.mean(det.predict(fresh) == -1)))
+        det.recalibrate(rng.standard_normal((300, 5)))
+        split.append(float(np.mean(det.predict(fresh) == -1)))
+    assert np.mean(plain) > 0.5
+    assert np.mean(split) <= 0.0115

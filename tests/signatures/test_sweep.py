@@ -158,3 +158,42 @@ def test_a_design_with_feature_blocks_needs_their_hooks(tmp_path: Path) -> None:
     with pytest.raises(ConfigError, match="block 'conditions' needs its feature hook"):
         build_library(design, tmp_path / "lib", progress=False)
     assert not (tmp_path / "lib").exists()  # refused before anything is written
+
+
+def test_calibration_healthy_runs_lie_between_the_grid_levels(tmp_path: Path) -> None:
+    # issue 8: healthy runs at conditions drawn between the grid's levels, on which a
+    # detector's false-alarm threshold is set; adding them leaves every grid case and key as
+    # it was (a library resumes with only the new cases to run)
+    from pumpfdi.signatures.sweep import CALIBRATION_SEED0, calibration_cases
+
+    grid = dict(
+        faults=("fluid_aeration",), severities=(1.0,), seeds=(0,),
+        conditions=tuple({"temp_k": t, "charge_pa": c, "speed_scale": 1.0}
+                         for t in (303.15, 353.15) for c in (47e5, 53e5)),
+    )  # fmt: skip
+    base = SweepDesign(**grid)
+    design = SweepDesign(**grid, calibration_healthy=50)
+    got = cases(design, FAULTS)
+    assert got[: len(cases(base, FAULTS))] == cases(base, FAULTS)
+    cal = got[len(cases(base, FAULTS)) :]
+    assert cal == calibration_cases(design) == calibration_cases(design)  # a fixed draw
+    assert [c.condition_id for c in cal] == [f"k{i}" for i in range(50)]
+    assert [c.seed for c in cal] == list(range(CALIBRATION_SEED0, CALIBRATION_SEED0 + 50))
+    assert all(c.fault_mode == "nominal" for c in cal)
+    t = np.array([c.condition["temp_k"] for c in cal])
+    ch = np.array([c.condition["charge_pa"] for c in cal])
+    assert 303.15 < t.min() < 310 and 346 < t.max() < 353.15  # spread over the box
+    assert ch.min() > 47e5 and ch.max() < 53e5
+    assert all(c.condition["speed_scale"] == 1.0 for c in cal)  # one level: kept
+    assert len({round(x, 6) for x in t}) == 50  # none on the grid, none twice
+    # manifest and TOML forms; the old dictionary without it
+    assert SweepDesign.from_dict(design.to_dict()) == design
+    assert "calibration_healthy" not in base.to_dict()
+    toml = tmp_path / "d.toml"
+    toml.write_text("[sweep]\ncalibration_healthy = 7\n")
+    assert load_design(toml).calibration_healthy == 7
+    toml.write_text('[sweep]\ncalibration_healthy = "many"\n')
+    with pytest.raises(ConfigError, match=r"sweep\.calibration_healthy: an integer count"):
+        load_design(toml)
+    with pytest.raises(ConfigError, match=r"sweep\.calibration_healthy: -1 must be"):
+        SweepDesign(calibration_healthy=-1)

@@ -199,6 +199,33 @@ class HealthDetector(OutlierMixin, BaseEstimator):  # type: ignore[misc]
         self.offset_ = -self.threshold_
         return self
 
+    def recalibrate(self, X: Any) -> HealthDetector:
+        """Split-conformal threshold: from the statistics of healthy rows held apart from the fit.
+
+        The covariance stays as fitted; the threshold and the p-values are taken from the
+        rows ``X`` (``oof_scores_`` and ``calibration_scores_`` become their statistics). For a
+        new healthy run exchangeable with these rows the false-alarm probability is at most
+        ``false_alarm_rate`` (Vovk et al. 2005, ch. 4), whatever rows the covariance came from:
+        the shipped diagnosis library fits the covariance on its grid and calibrates on
+        healthy runs between the grid points (:func:`pumpfdi.diagnosis.diagnoser.calibration_rows`).
+
+        Parameters
+        ----------
+        X : array-like of shape (n_samples, n_features)
+            Residuals of healthy calibration rows (finite). [-]
+
+        Returns
+        -------
+        HealthDetector
+            ``self``.
+        """
+        scores = self.statistic(X)
+        self.oof_scores_ = scores
+        self.calibration_scores_ = np.sort(scores)
+        self.threshold_ = conformal_threshold(scores, float(self.false_alarm_rate))
+        self.offset_ = -self.threshold_
+        return self
+
     def statistic(self, X: Any) -> FloatArray:
         """Squared Mahalanobis distance ``d^2`` of each row from the healthy mean. [-]"""
         check_is_fitted(self)

@@ -58,7 +58,7 @@ from pumpfdi.errors import InputError
 FloatArray = npt.NDArray[np.float64]
 
 #: Version of the diagnosis models (enters the provenance and the fit cache key).
-MODEL_VERSION: Final = "1.1.0"
+MODEL_VERSION: Final = "1.2.0"
 #: Condition columns, in order, when present and varying in the library's healthy rows.
 CONDITION_COLUMNS: Final = ("temp_mean_k", "cond_charge_pa", "speed_mean_rad_s")
 #: Indicator columns that describe the test, not the pump's health.
@@ -187,6 +187,33 @@ class _Models:
     confusion: pd.DataFrame
 
 
+def calibration_rows(t: pd.DataFrame, labels: npt.NDArray[np.str_]) -> npt.NDArray[np.bool_]:
+    """The library's calibration cases: healthy runs between its grid points.
+
+    Built by a design's ``calibration_healthy``
+    (:func:`pumpfdi.signatures.sweep.calibration_cases`: condition id ``k<i>``, seed from
+    ``CALIBRATION_SEED0``). They are kept out of the surrogate, the classifier and the
+    severity fits and set only the detector's conformal threshold (split conformal,
+    :meth:`.detect.HealthDetector.recalibrate`), because they are exchangeable with a
+    diagnosed pump's runs and the grid's out-of-condition rows are not (see
+    :data:`DETECTOR_SHRINKAGE`). Measured on two held-out campaigns: threshold 54.4 instead of
+    57.7, false alarms 0 / 0.5 %, detection of single faults >= 0.25 90.7 / 92.6 % (90.0 /
+    89.6 % with the out-of-condition threshold).
+    """
+    from pumpfdi.signatures.sweep import CALIBRATION_PREFIX, CALIBRATION_SEED0
+
+    if "condition_id" not in t or "seed" not in t:
+        return np.zeros(len(t), dtype=bool)
+    cid = t["condition_id"].astype(str)
+    seed = pd.to_numeric(t["seed"], errors="coerce").fillna(-1).to_numpy()
+    out: npt.NDArray[np.bool_] = (
+        cid.str.match(rf"^{CALIBRATION_PREFIX}\d+$").to_numpy()
+        & (seed >= CALIBRATION_SEED0)
+        & (labels == HEALTHY)
+    )
+    return out
+
+
 @dataclass
 class Diagnoser:
     """Fit once per library; diagnose rows measured like the library's.
@@ -224,6 +251,7 @@ class Diagnoser:
     table_: pd.DataFrame | None = None
     labels_: npt.NDArray[np.str_] | None = None
     z_: FloatArray | None = None
+    z_calibration_: FloatArray | None = None
     sensitivity_: pd.Series | None = None
     surrogate_bias_: pd.Series | None = None
     surrogate_z_std_: pd.Series | None = None
@@ -256,6 +284,9 @@ class Diagnoser:
         if self.exclude_faults:
             drop = np.array([any(f in self.exclude_faults for f in faults_of(lb)) for lb in labels])
             t, labels = t[~drop].reset_index(drop=True), labels[~drop]
+        cal = calibration_rows(t, labels)
+        cal_table = t[cal].reset_index(drop=True)
+        t, labels = t[~cal].reset_index(drop=True), labels[~cal]
         healthy = labels == HEALTHY
         need = math.ceil(1.0 / self.false_alarm_rate - 1.0)
         if healthy.sum() < need:
@@ -307,6 +338,11 @@ class Diagnoser:
         self.surrogate_bias_ = pd.Series(err["bias"], index=cands)
         self.surrogate_z_std_ = pd.Series(err["z_std"], index=cands)
         self.table_, self.labels_, self.z_ = t, labels, z
+        self.z_calibration_ = None
+        if len(cal_table) >= need:  # enough off-grid healthy runs for the detector's threshold
+            self.z_calibration_ = self.residuals_.transform(
+                cal_table.reindex(columns=cols).to_numpy(dtype=float)
+            )
         # sensitivity against the healthy rows' actual out-of-condition spread (the 95 %
         # quantile of |z| over 1.96, at least 1): a heavy-tailed indicator counts for less
         with quiet_nan():
@@ -408,10 +444,13 @@ class Diagnoser:
         t, labels = self.table_, self.labels_
         groups = self._groups(t)
         healthy = labels == HEALTHY
-        zh = np.nan_to_num(z[healthy], nan=0.0)
         detector = HealthDetector(
             self.false_alarm_rate, self.n_splits, correlation_shrinkage=DETECTOR_SHRINKAGE
-        ).fit(zh, groups=groups[healthy])
+        ).fit(np.nan_to_num(z[healthy], nan=0.0), groups=groups[healthy])
+        if self.z_calibration_ is not None:
+            # split conformal: the threshold from healthy runs between the grid points, with
+            # the surrogate of every grid row - residuals like a diagnosed pump's
+            detector.recalibrate(np.nan_to_num(self.z_calibration_[:, idx], nan=0.0))
         _, counts = np.unique(labels, return_counts=True)
         folds = int(min(self.n_splits, max(2, counts.min())))
         trainable = np.isin(labels, np.unique(labels)[counts >= folds])

@@ -20,6 +20,7 @@ A design is a TOML file (or the CLI options that build one)::
     pair_severities = [1.0]        # [-], both faults of a pair at the same severity
     seeds = 3                      # noise seeds 0..2 (or a list of seeds)
     nominal_seeds = 10             # seeds of the healthy cases (default: the same as seeds)
+    calibration_healthy = 300      # healthy runs at conditions drawn between the grid's levels
     features = ["diagnosis"]       # per-case feature blocks computed by hooks (see below)
     sample_rate_hz = 20000.0
     sensors = "typical"            # typical | ideal
@@ -35,7 +36,12 @@ A design is a TOML file (or the CLI options that build one)::
     piston_bore_wear = [{piston = 0}, {piston = 3}]
 
 ``nominal_seeds`` gives the healthy pump more noise seeds than the faults (a false-alarm
-threshold needs many healthy runs). ``[scopes]`` lists scope variants of a fault (which piston
+threshold needs many healthy runs). ``calibration_healthy = N`` adds N healthy runs at
+conditions drawn uniformly inside the grid's box (every condition key with more than one level;
+fixed draw, seeds from :data:`CALIBRATION_SEED0`, condition ids ``k0``, ``k1``, ...): runs
+*between* the grid points, as a diagnosed pump's are, on which a detector's false-alarm
+threshold can be calibrated without the grid's structure (the diagnosis layer does).
+``[scopes]`` lists scope variants of a fault (which piston
 wears, which valve leaks); case ``j`` of that fault within a condition (counting seeds and
 severities) takes variant ``(condition index + j) % n``, so every variant meets every severity
 across the conditions. ``features`` names per-case feature blocks: functions of the Run and the
@@ -92,8 +98,15 @@ _SWEEP_KEYS: Final = {
     "rtol",
     "vibration",
     "nominal_seeds",
+    "calibration_healthy",
     "features",
 }
+#: Condition-id prefix of the calibration (off-grid healthy) cases. [-]
+CALIBRATION_PREFIX: Final = "k"
+#: First noise seed of the calibration cases (above any grid seed a design uses). [-]
+CALIBRATION_SEED0: Final = 1_000_000
+#: Seed of the draw of the calibration conditions (fixed: the cases, hence their keys, stay). [-]
+CALIBRATION_DRAW_SEED: Final = 20261218
 
 
 @dataclass(frozen=True)
@@ -153,6 +166,7 @@ class SweepDesign:
     nominal_seeds: tuple[int, ...] = ()
     scopes: dict[str, tuple[dict[str, int | str], ...]] = field(default_factory=dict)
     features: tuple[str, ...] = ()
+    calibration_healthy: int = 0
 
     def __post_init__(self) -> None:
         for name in ("severities", "pair_severities"):
@@ -172,6 +186,11 @@ class SweepDesign:
         for fid, variants in self.scopes.items():
             if not variants or not all(isinstance(v, dict) and v for v in variants):
                 raise ConfigError(f"scopes.{fid}: a non-empty list of scope tables is required")
+        c = self.calibration_healthy
+        if not isinstance(c, int) or isinstance(c, bool) or not 0 <= c <= MAX_SEEDS:
+            raise ConfigError(
+                f"sweep.calibration_healthy: {c!r} must be an integer in [0, {MAX_SEEDS}]"
+            )
         if len(set(self.features)) != len(self.features):
             raise ConfigError(f"sweep.features: repeated name in {list(self.features)}")
         if not (math.isfinite(self.sample_rate_hz) and self.sample_rate_hz > 0.0):
@@ -197,7 +216,12 @@ class SweepDesign:
             if isinstance(v, tuple):
                 d[k] = list(v)
         d["scopes"] = {k: [dict(x) for x in v] for k, v in self.scopes.items()}
-        for k in ("nominal_seeds", "scopes", "features"):  # absent when unused: old keys hold
+        for k in (
+            "nominal_seeds",
+            "scopes",
+            "features",
+            "calibration_healthy",
+        ):  # absent when unused
             if not d[k]:
                 del d[k]
         return d
@@ -349,6 +373,10 @@ def load_design(path: str | Path, **overrides: Any) -> SweepDesign:
                 kw[key] = float(value)
             elif key in ("pairs", "vibration"):
                 kw[key] = bool(value)
+            elif key == "calibration_healthy":
+                if not isinstance(value, int) or isinstance(value, bool):
+                    raise ConfigError(f"{where(p, 'sweep.' + key)}: an integer count is required")
+                kw[key] = value
             else:
                 kw[key] = str(value)
     except (TypeError, ValueError) as exc:
@@ -459,6 +487,37 @@ def cases(design: SweepDesign, known_faults: Sequence[str]) -> list[Case]:
                         Case(((a, s), (b, s)), c, cid, int(seed), scoped(ci, [a, b]))
                         for s in pair_sev
                     )
+    out.extend(calibration_cases(design))
+    return out
+
+
+def calibration_cases(design: SweepDesign) -> list[Case]:
+    """The design's healthy cases between its grid points (``calibration_healthy``).
+
+    Each varying condition key is drawn uniformly between its smallest and largest grid level
+    (a fixed draw: the same design gives the same cases and keys).
+
+    Examples
+    --------
+    >>> d = SweepDesign(conditions=({"temp_k": 303.15}, {"temp_k": 353.15}),
+    ...                 calibration_healthy=2)
+    >>> [(c.condition_id, c.seed, 303.15 < c.condition["temp_k"] < 353.15)
+    ...  for c in calibration_cases(d)]
+    [('k0', 1000000, True), ('k1', 1000001, True)]
+    """
+    import numpy as np
+
+    if not design.calibration_healthy:
+        return []
+    keys = sorted({k for c in design.conditions for k in c})
+    lo = {k: min(c[k] for c in design.conditions if k in c) for k in keys}
+    hi = {k: max(c[k] for c in design.conditions if k in c) for k in keys}
+    rng = np.random.default_rng(CALIBRATION_DRAW_SEED)
+    out = []
+    for i in range(design.calibration_healthy):
+        u = rng.uniform(size=len(keys))
+        cond = {k: float(lo[k] + (hi[k] - lo[k]) * u[j]) for j, k in enumerate(keys)}
+        out.append(Case((), cond, f"{CALIBRATION_PREFIX}{i}", CALIBRATION_SEED0 + i))
     return out
 
 

@@ -11,31 +11,15 @@ calibration started again with the same command resumes from its last evaluated 
 from __future__ import annotations
 
 import argparse
-import math
 import re
 import shlex
 import sys
 from pathlib import Path
 from typing import Any
 
+from pumpfdi.commands._argtypes import integer as _int
+from pumpfdi.commands._argtypes import positive as _positive
 from pumpfdi.errors import ConfigError, InputError
-
-
-def _int(text: str) -> int:
-    try:
-        return int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"{text!r} is not an integer") from None
-
-
-def _positive(text: str) -> float:
-    try:
-        value = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
-    if not (math.isfinite(value) and value > 0.0):
-        raise argparse.ArgumentTypeError(f"{text!r} must be a positive number")
-    return value
 
 
 def add_parser(sub: Any) -> None:

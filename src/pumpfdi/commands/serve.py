@@ -64,8 +64,9 @@ def add_parser(sub: Any) -> None:
     p.add_argument("--window-s", type=float, help="length of time windows [s]")
     p.add_argument("--rate-hz", type=float, help="sample rate of windows (default: library's)")
     p.add_argument("--false-alarm-rate", type=float, default=0.01, help="detection rate [-]")
-    p.add_argument("--novelty-rate", type=float, default=0.02,
-                   help="rate of calling a known fault unknown [-]")
+    p.add_argument(
+        "--novelty-rate", type=float, default=0.02, help="rate of calling a known fault unknown [-]"
+    )
     p.add_argument("--replay-speed", default="1", help="replay speed factor, or 'max'")
     p.add_argument("--max-upload-mb", type=float, default=64.0, help="largest upload [MiB]")
     p.add_argument(

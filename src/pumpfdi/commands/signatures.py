@@ -16,6 +16,7 @@ import sys
 from pathlib import Path
 from typing import Any
 
+from pumpfdi.commands._argtypes import integer as _int
 from pumpfdi.errors import ConfigError, PumpfdiError
 
 
@@ -30,13 +31,6 @@ def _floats(text: str) -> list[float]:
 
 def _names(text: str) -> list[str]:
     return [x.strip() for x in text.split(",") if x.strip()]
-
-
-def _int(text: str) -> int:
-    try:
-        return int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"{text!r} is not an integer") from None
 
 
 def _one_line_errors(p: argparse.ArgumentParser, name: str) -> None:

@@ -15,18 +15,9 @@ import sys
 from pathlib import Path
 from typing import Any
 
+from pumpfdi.commands._argtypes import positive as _positive
 from pumpfdi.errors import ConfigError
 from pumpfdi.units import to_si
-
-
-def _positive(text: str) -> float:
-    try:
-        value = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
-    if not (math.isfinite(value) and value > 0.0):
-        raise argparse.ArgumentTypeError(f"{text!r} must be a positive number")
-    return value
 
 
 def _number(text: str) -> float:

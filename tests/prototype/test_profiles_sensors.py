@@ -162,11 +162,15 @@ def test_preflight_profile_four_quadrants(pump):
     def at(ch, t0):
         return float(d[ch].to_numpy()[np.searchsorted(t, t0)])
 
-    # +4000 rpm: A delivers into the orifice (~123 bar over the charge by 002 eq. 17), B is fed
-    # by its re-feeding check valve near the 50 bar charge; -4000 rpm: the roles reverse
+    # +6000 rpm: A delivers into the orifice (~225 bar over the charge by 002 eq. 17 with the
+    # delivered flow), B is fed by its re-feeding check valve near the 50 bar charge; -6000 rpm:
+    # the roles reverse. The steps stay below the relief valve's setting (the profile's
+    # comment: they are as high as it allows with margin, for the accumulator exchange)
     assert at("p_a_pa", 0.09) > at("p_b_pa", 0.09) + 50e5 and at("q_a_m3_s", 0.09) > 0.0
     assert at("p_b_pa", 0.19) > at("p_a_pa", 0.19) + 50e5 and at("q_a_m3_s", 0.19) < 0.0
     assert 45e5 < at("p_b_pa", 0.09) < 52e5 and 45e5 < at("p_a_pa", 0.19) < 52e5
+    relief = pump.circuit.relief_setting_pa
+    assert at("p_a_pa", 0.09) - 50e5 > 150e5 and d["p_a_pa"].max() < relief
     # pressure hold at 3000 rpm: settled (the two halves of its last 50 ms agree within 0.5 %)
     # with only the piston pulsation on top (measured 1.6 % peak to peak at 7 x 50 Hz)
     hold = d["p_a_pa"].to_numpy()[(t > 0.30) & (t < 0.35)]

@@ -45,6 +45,7 @@ from pumpfdi.diagnosis.classify import (
     make_fault_classifier,
 )
 from pumpfdi.diagnosis.detect import HealthDetector, combined_threshold, rank_p_value
+from pumpfdi.diagnosis.features import BLOCK_CHANNELS
 from pumpfdi.diagnosis.glr import CurveSeverity, SignatureGLR
 from pumpfdi.diagnosis.novelty import SignatureNovelty
 from pumpfdi.diagnosis.residuals import (
@@ -59,7 +60,7 @@ from pumpfdi.errors import InputError
 FloatArray = npt.NDArray[np.float64]
 
 #: Version of the diagnosis models (enters the provenance and the fit cache key).
-MODEL_VERSION: Final = "1.3.0"
+MODEL_VERSION: Final = "1.4.0"
 #: Condition columns, in order, when present and varying in the library's healthy rows.
 CONDITION_COLUMNS: Final = ("temp_mean_k", "cond_charge_pa", "speed_mean_rad_s")
 #: Indicator columns that describe the test, not the pump's health.
@@ -187,9 +188,8 @@ def candidate_features(table: pd.DataFrame) -> list[str]:
     for col in table.columns:
         if col in _NON_FEATURE_COLUMNS or col in NOT_FEATURES or col.startswith("cond_"):
             continue
-        if (col in INDICATORS or col.startswith("ekf_")) and pd.api.types.is_numeric_dtype(
-            table[col]
-        ):
+        feature = col in INDICATORS or col.startswith(("ekf_", "phys_"))
+        if feature and pd.api.types.is_numeric_dtype(table[col]):
             out.append(str(col))
     return out
 
@@ -527,7 +527,7 @@ class Diagnoser:
                         "feature": cands[j],
                         "separation": float(sep[j]),
                         "channels": list(INDICATORS[cands[j]].channels)
-                        if cands[j] in INDICATORS else [],
+                        if cands[j] in INDICATORS else list(BLOCK_CHANNELS.get(cands[j], ())),
                         "phase": phase_of(cands[j]),
                     }
                     for j in order
@@ -723,6 +723,8 @@ class Diagnoser:
             elif c.startswith("ekf_") and not np.isfinite(z[c]):
                 diverged = float(row.get("ekf_diverged", 0.0) or 0.0) > 0.5
                 skipped[c] = "the EKF diverged" if diverged else "no EKF estimate"
+            elif c.startswith("phys_") and not np.isfinite(z[c]):
+                skipped[c] = "not measurable on this run (no unloading decay or temperature)"
             else:
                 cols.append(c)
         return tuple(cols), skipped

@@ -122,9 +122,13 @@ class EkfSettings:
         Standard deviation of the model error of each window mean, in the order of
         :data:`pumpfdi.diagnosis.mvm.MEASUREMENTS`: the rms window-mean error of the
         mean-value model against the converged prototype on the nominal pre-flight profile
-        at 40 degC (open loop: pressures 0.06 / 0.12 / 0.0016 / 0.0003 bar, flows
-        2.2 / 1.9 / 1.5 e-7 m3/s; torque 2.2 mN m at the prototype's own pressures, the way
-        the filter reads it; ``tests/diagnosis/test_mvm.py`` keeps them within 1.5 x). [SI]
+        at 40 degC (open loop, seed 11, the +-6000 rpm steps of issue 8: pressures
+        0.24 / 0.50 / 0.0034 / 0.0010 bar, flows 2.3 / 3.4 / 2.6 e-7 m3/s; torque 5.4 mN m
+        at the prototype's own pressures, the way the filter reads it;
+        ``tests/diagnosis/test_mvm.py`` keeps them within 1.5 x). The +-4000 rpm profile
+        before gave 0.06 / 0.12 / 0.0016 / 0.0003 bar, 2.2 / 1.9 / 1.5 e-7 m3/s and 2.2 mN m:
+        the model's steady line pressure is 0.45 / 1 bar low at the 250 bar steps (0.2-0.4 %),
+        the largest windows of the error. [SI]
     pressure_sigma0_pa : float
         Initial standard deviation of the node pressures. Assumed 1 bar. [Pa]
     nis_alpha : float
@@ -151,7 +155,7 @@ class EkfSettings:
     random_walk_rel: float = 0.01
     flow_noise_m3_s: float = 1e-6
     flow_noise_time_s: float = 1e-3
-    model_error: tuple[float, ...] = (6e3, 1.2e4, 160.0, 30.0, 2.2e-7, 1.9e-7, 1.5e-7, 2.2e-3)
+    model_error: tuple[float, ...] = (2.4e4, 5.0e4, 340.0, 102.0, 2.3e-7, 3.4e-7, 2.6e-7, 5.4e-3)
     pressure_sigma0_pa: float = 1e5
     nis_alpha: float = 0.01
     nis_window: int = 25

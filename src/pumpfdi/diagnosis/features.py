@@ -13,6 +13,9 @@ Blocks
     from the accumulator before the pump has exchanged fluid with the lines, the load orifice
     from the delivered flow and the pressure it makes. Temperature and speed come from the
     indicators (``temp_mean_k``, ``speed_mean_rad_s``).
+``compliance`` (:func:`compliance_features`)
+    Physics-referred estimates of the circuit's capacitances: the unloading decay time
+    constant referred to the fluid's reference viscosity (``phys_decay_tau_ref_s``).
 ``ekf`` (:class:`EkfBlock`)
     The health-parameter estimates of the extended Kalman filter
     (``pumpfdi.diagnosis.estimate.health_features``: each estimate relative to the healthy
@@ -164,6 +167,116 @@ def condition_features(run: Run, pump: Any) -> dict[str, float]:
 condition_features.version = f"conditions/{FEATURES_VERSION}"  # type: ignore[attr-defined]
 
 
+# ------------------------------------------------------------------ compliance block
+#: Version of the ``compliance`` block's definitions (enters library case keys).
+COMPLIANCE_VERSION: Final = "1.0.0"
+#: Channels each block column is computed from (the diagnosis names them when a column would
+#: separate two candidates).
+BLOCK_CHANNELS: Final = {
+    "phys_decay_tau_ref_s": ("shaft_speed_rad_s", "p_a_pa|p_b_pa", "temp_fluid_k"),
+}
+
+
+def _run_temp_k(run: Run) -> float:
+    if "temp_fluid_k" not in run.data.columns or len(run.data) == 0:
+        return math.nan
+    tk = run["temp_fluid_k"]
+    tk = tk[np.isfinite(tk)]
+    return float(np.median(tk)) if tk.size else math.nan
+
+
+def viscosity_ratio(run: Run, pump: Any) -> float:
+    """``eta(T_ref) / eta(T)``: the fluid's viscosity at its reference temperature over the
+    viscosity at the Run's median fluid temperature. [-]
+
+    Parameters
+    ----------
+    run : Run
+        Needs ``temp_fluid_k``.
+    pump : ParameterSet
+        Its fluid (name, reference temperature).
+
+    Returns
+    -------
+    float
+        The ratio; NaN without a temperature channel or outside the fluid law's range. [-]
+
+    Notes
+    -----
+    Viscosity from the fluid's Walther law (ASTM D341, :func:`pumpfdi.physics.fluid.
+    dynamic_viscosity_pa_s`), the same law the prototype's gap flows use.
+    """
+    from pumpfdi.errors import PumpfdiError
+    from pumpfdi.physics.fluid import dynamic_viscosity_pa_s
+
+    temp = _run_temp_k(run)
+    if not math.isfinite(temp):
+        return math.nan
+    try:
+        eta = float(dynamic_viscosity_pa_s(temp, pump.fluid.name))
+        eta_ref = float(dynamic_viscosity_pa_s(pump.fluid.reference_temp_k, pump.fluid.name))
+    except PumpfdiError:
+        return math.nan
+    return eta_ref / eta
+
+
+def decay_tau_ref_s(run: Run, pump: Any) -> float:
+    """Unloading decay time constant referred to the fluid's reference viscosity. [s]
+
+    Parameters
+    ----------
+    run : Run
+        A run with an unloading (the indicators' ``decay_tau_s``) and ``temp_fluid_k``.
+    pump : ParameterSet
+        Healthy parameter set (its fluid).
+
+    Returns
+    -------
+    float
+        ``tau_ref = tau eta(T_ref) / eta(T)``; NaN when the decay or the temperature is not
+        measurable. [s]
+
+    Notes
+    -----
+    The decay of the unloaded lines is first order with ``tau = C / G``: the capacitance of
+    fluid and walls over the conductance of the pump gaps (``003_d91e7a90c08e2f43.txt`` 3.1,
+    Fig. 6). Laminar gap flow is ``Q = h^3 w dP / (12 eta L)`` (``003`` eq. 3), so
+    ``G ~ 1 / eta`` and ``tau ~ eta``: dividing by the viscosity law removes the steep
+    temperature dependence (12 ms at 30 degC, 4 ms at 80 degC on the pre-flight profile)
+    and leaves the capacitance ``C = V / K_eff`` (aeration: ``K_eff`` falls) and the gap
+    geometry (wear: ``h`` grows) at a near-constant value. The healthy surrogate then has
+    only the small remaining dependence (bulk modulus ~0.6 %/K, gap heights with thermal
+    expansion) to fit, and its interpolation error between the library's temperatures no
+    longer dominates the healthy scatter (measured on the 1.3.0 library: out-of-condition
+    aeration residual at severity 0.2: 2.3 -> 3.3 healthy sigmas, docs/diagnosis.md).
+    """
+    from pumpfdi.signatures.indicators import unloading_decay
+
+    tau = unloading_decay(run)[0]
+    return tau * viscosity_ratio(run, pump) if math.isfinite(tau) else math.nan
+
+
+def compliance_features(run: Run, pump: Any) -> dict[str, float]:
+    """The ``compliance`` block: :func:`decay_tau_ref_s` (column ``phys_decay_tau_ref_s``).
+
+    Parameters
+    ----------
+    run : Run
+        Simulated or replayed run.
+    pump : ParameterSet
+        Healthy parameter set.
+
+    Returns
+    -------
+    dict
+        ``{"phys_decay_tau_ref_s": ...}`` [s] (NaN when not measurable).
+    """
+    return {"phys_decay_tau_ref_s": decay_tau_ref_s(run, pump)}
+
+
+compliance_features.version = f"compliance/{COMPLIANCE_VERSION}"  # type: ignore[attr-defined]
+
+
 class EkfBlock:
     """The ``ekf`` block: :func:`pumpfdi.diagnosis.estimate.health_features` of the EKF
     health estimate of the Run (``ekf_*`` columns; NaN when the filter diverged, or when the
@@ -196,9 +309,14 @@ def feature_blocks() -> dict[str, Block]:
     Returns
     -------
     dict
-        ``{"conditions": condition_features, "ekf": ekf_features}``.
+        ``{"conditions": condition_features, "compliance": compliance_features,
+        "ekf": ekf_features}``.
     """
-    blocks: dict[str, Block] = {"conditions": condition_features, "ekf": ekf_features}
+    blocks: dict[str, Block] = {
+        "conditions": condition_features,
+        "compliance": compliance_features,
+        "ekf": ekf_features,
+    }
     return blocks
 
 

@@ -327,6 +327,29 @@ def _unloading(c: _Ctx) -> dict[str, float]:
     return out
 
 
+def unloading_decay(run: Run) -> tuple[float, float]:
+    """``(decay_tau_s, decay_p_inf_pa)`` of a run's unloading, the indicators' own fit.
+
+    Parameters
+    ----------
+    run : Run
+        Any run (NaNs when it has no unloading or no port pressures).
+
+    Returns
+    -------
+    tuple of float
+        Time constant [s] and final pressure [Pa] of :func:`fit_first_order_decay` on the
+        unloading window (the same window and code as the ``decay_tau_s`` indicator).
+    """
+    if len(run.data) < 2:
+        return math.nan, math.nan
+    c = _Ctx(run, int(run.meta.get("n_pistons", DEFAULT_N_PISTONS)), 0.0)
+    with np.errstate(all="ignore"), warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)
+        out = _unloading(c)
+    return out.get("decay_tau_s", math.nan), out.get("decay_p_inf_pa", math.nan)
+
+
 def _accumulator(c: _Ctx) -> dict[str, float]:
     if not c.has("p_acc_pa"):
         return {}

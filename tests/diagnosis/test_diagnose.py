@@ -55,7 +55,8 @@ def test_bearing_fault_is_isolated_and_sized(tiny) -> None:
 def test_json_form_has_the_documented_stable_keys(tiny) -> None:
     d = pumpfdi.diagnose(tiny.bearing, tiny.lib, options=tiny.options).to_dict()
     keys = ("state", "candidates", "ambiguity", "detection", "novelty", "conditions", "residuals",
-            "drivers", "nearest", "ekf", "skipped", "notes", "provenance")  # fmt: skip
+            "drivers", "nearest", "ekf", "skipped", "notes", "provenance",
+            "detection_limits")  # fmt: skip
     for key in keys:
         assert key in d
     assert set(d["candidates"][0]) == {"fault", "probability", "severity", "severity_interval"}
@@ -64,6 +65,24 @@ def test_json_form_has_the_documented_stable_keys(tiny) -> None:
     prov = d["provenance"]
     assert prov["model_version"] and prov["indicators_version"] and len(prov["library_hash"]) == 16
     json.dumps(d, allow_nan=False)  # strict JSON: no NaN left
+
+
+def test_detection_limits_follow_the_signatures_strength(tiny) -> None:
+    """Per fault, the severity from which the check tells it from health (the GLR of its own
+    noise-free signature against the threshold), and only weak faults reported."""
+    from pumpfdi.diagnosis.api import fitted
+    from pumpfdi.signatures.library import open_library
+
+    model = fitted(open_library(tiny.lib), tiny.options)
+    limits = model.detection_limits(model.submodel(tuple(model.features_)))
+    singles = {lb for lb in model.labels_ if lb != "healthy" and "+" not in lb}
+    assert set(limits) == singles and "distribution_plate_wear" in singles
+    # distribution-plate wear moves the decay and the drain flow by tens of healthy sigmas
+    # already at severity 0.2 (docs/diagnosis.md): detected below the tiny library's 0.5
+    assert limits["distribution_plate_wear"] < 0.5
+    h = pumpfdi.diagnose(tiny.healthy, tiny.lib, options=tiny.options)
+    assert all(not v < 0.2 for v in h.detection_limits.values())  # LIMIT_REPORTED
+    assert set(h.detection_limits) == {f for f, v in limits.items() if not v < 0.2}
 
 
 def test_missing_channel_diagnoses_with_what_is_there(tiny) -> None:

@@ -46,6 +46,21 @@ MAX_CANDIDATES: Final = 5
 MIN_PROBABILITY: Final = 0.01
 #: A candidate below this probability whose group holds more is reported as ambiguous. [-]
 AMBIGUOUS_BELOW: Final = 0.8
+#: Detection limits at or above this severity are reported (the library's smallest is 0.2). [-]
+LIMIT_REPORTED: Final = 0.2
+#: The extra measurement or test phase that would resolve a fault the pre-flight check sees
+#: weakly (the physics of docs/diagnosis.md, "Observability").
+SEPARATING_MEASUREMENTS: Final = {
+    "accumulator_precharge_loss": (
+        "seen only through the accumulator pressure swing; a lower-range accumulator pressure "
+        "sensor (0-100 bar: a quarter of the noise) or a longer high-pressure phase would "
+        "resolve a smaller loss"
+    ),
+    "fluid_aeration": (
+        "the air is compressed fifty-fold at the charge pressure; only a phase below the "
+        "charge pressure (a bleed valve) would show a little air"
+    ),
+}
 #: Residuals listed as the decision's drivers. [-]
 N_DRIVERS: Final = 6
 
@@ -331,6 +346,17 @@ def diagnose_row(
             s, si = model.severity_of(c, z, m)
             candidates.append(Candidate(c, v, s, si))
         ambiguity = _ambiguity(model, m, dict(ranked), cols)
+    limits = {f: v for f, v in model.detection_limits(m).items() if not v < LIMIT_REPORTED}
+    if state == "healthy" and limits:
+        parts = []
+        for f, v in sorted(limits.items(), key=lambda fv: -np.nan_to_num(fv[1], nan=9.0)):
+            below = f"below severity {v:.2f}" if math.isfinite(v) else "at any severity"
+            extra = f" ({SEPARATING_MEASUREMENTS[f]})" if f in SEPARATING_MEASUREMENTS else ""
+            parts.append(f"{f} {below}{extra}")
+        all_notes.append(
+            "this check does not tell these faults from health (a noise-free run of them at "
+            "that severity is detected about half the time): " + "; ".join(parts)
+        )
     top = candidates[0].fault if candidates else None
     drivers = _drivers(model, zf, list(cols), top, candidates[0].severity if candidates else None)
     return Diagnosis(
@@ -347,6 +373,7 @@ def diagnose_row(
         skipped=skipped,
         notes=tuple(all_notes),
         provenance=provenance or {},
+        detection_limits=limits,
     )
 
 

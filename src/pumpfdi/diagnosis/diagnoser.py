@@ -763,6 +763,37 @@ class Diagnoser:
             out["novel"] = np.zeros(len(z), dtype=bool)
         return out
 
+    def detection_limits(self, models: _Models) -> dict[str, float]:
+        """Per single fault, the smallest severity a noise-free run of it is detected at.
+
+        The GLR statistic of the fault's own signature curve point (the library's median
+        noise-free residuals at that severity, :class:`.glr.SignatureGLR`) against the
+        detection threshold: a run with noise is detected about half the time there, less
+        below. ``nan`` when the curve never crosses it up to :data:`.glr.S_MAX`.
+
+        Parameters
+        ----------
+        models : _Models
+            A fitted submodel (its GLR, calibration scores and threshold).
+
+        Returns
+        -------
+        dict
+            Fault id -> severity. [-]
+        """
+        glr = models.glr
+        if glr is None:
+            return {}
+        out: dict[str, float] = {}
+        for k, label in enumerate(glr.classes_):
+            if label == HEALTHY or len(faults_of(label)) != 1:
+                continue
+            pts = glr.curves_[k] * glr.scale_[None, :]
+            p = rank_p_value(glr.calibration_scores_, glr.statistic(pts))
+            hit = np.flatnonzero(p < models.p_threshold)
+            out[label] = float(glr.grid_[hit[0]]) if hit.size else math.nan
+        return out
+
     def severity_of(
         self, label: str, z: FloatArray, models: _Models
     ) -> tuple[float | tuple[float, ...], Any]:

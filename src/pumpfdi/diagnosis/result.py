@@ -24,6 +24,9 @@ removed without a new ``format`` version.
     diverged).
 ``skipped``, ``notes``
     Methods not run and why (missing channels), and warnings.
+``detection_limits``
+    Fault -> the severity below which this check does not tell it from health (a noise-free
+    run of it is detected about half the time there; reported from 0.2 up).
 ``provenance``
     Library hash and path, pump, indicator and feature versions, model version.
 """
@@ -118,6 +121,8 @@ class Diagnosis:
         Warnings.
     provenance : dict
         Library hash/path, pump, indicator/feature/model versions.
+    detection_limits : dict
+        Fault -> severity below which the check does not tell it from health. [-]
     estimate : HealthEstimate or None
         The EKF estimate itself (with its trajectories; not in ``to_dict``).
     """
@@ -135,6 +140,7 @@ class Diagnosis:
     skipped: dict[str, str] = field(default_factory=dict)
     notes: tuple[str, ...] = ()
     provenance: dict[str, Any] = field(default_factory=dict)
+    detection_limits: dict[str, float] = field(default_factory=dict)
     estimate: Any = field(default=None, repr=False, compare=False)
 
     def __post_init__(self) -> None:
@@ -164,6 +170,7 @@ class Diagnosis:
                 "skipped": self.skipped,
                 "notes": list(self.notes),
                 "provenance": self.provenance,
+                "detection_limits": self.detection_limits,
             }
         )
         return out

@@ -3,6 +3,7 @@
 ``003_d91e7a90c08e2f43.txt`` section II: a lumped-parameter, piston-level model of the pump in
 its charge-accumulator circuit (state layout :mod:`.layout`, compiled right-hand side and
 Jacobian :mod:`.rhs`, stiff integrator :mod:`.integrate`, parameter unpacking :mod:`.model`,
+derivatives by named input fields :mod:`.sensitivity`,
 test profiles :mod:`.profiles`, :func:`simulate` -> Run (sensor models from
 :mod:`pumpfdi.analysis.sensors`), plots
 :mod:`.plots`).
@@ -21,6 +22,7 @@ from pumpfdi.prototype.conductances import LeakageConductances, leakage_conducta
 from pumpfdi.prototype.loads import piston_thrust_loads, run_piston_thrust_loads  # noqa: E402
 from pumpfdi.prototype.model import ActuatorSpec, ModelOptions, parameter_jacobian  # noqa: E402
 from pumpfdi.prototype.profiles import Profile, builtin_profiles, load_profile  # noqa: E402
+from pumpfdi.prototype.sensitivity import field_jacobian  # noqa: E402
 from pumpfdi.prototype.simulate import SolverSettings, simulate  # noqa: E402
 
 __all__ = [
@@ -31,6 +33,7 @@ __all__ = [
     "SensorSpec",
     "SolverSettings",
     "builtin_profiles",
+    "field_jacobian",
     "leakage_conductances",
     "load_profile",
     "parameter_jacobian",

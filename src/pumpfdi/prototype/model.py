@@ -16,8 +16,8 @@ import numpy as np
 
 from pumpfdi.errors import ConfigError
 from pumpfdi.params import ParameterSet
-from pumpfdi.physics.bearings import BEARINGS
-from pumpfdi.physics.fluid import fluid_properties
+from pumpfdi.physics.bearings import BEARINGS, BearingType
+from pumpfdi.physics.fluid import FluidProperties, fluid_properties
 from pumpfdi.prototype import layout as L
 from pumpfdi.prototype.layout import CompiledModel
 from pumpfdi.prototype.parameters import PARAMETERS, Sources
@@ -151,6 +151,9 @@ def build_arrays(
     pump: ParameterSet,
     options: ModelOptions | None = None,
     actuator: ActuatorSpec | None = None,
+    *,
+    fluid: FluidProperties | None = None,
+    bearing: BearingType | None = None,
 ) -> ModelArrays:
     """Parameter vector and per-piston arrays of the model for one pump.
 
@@ -162,6 +165,13 @@ def build_arrays(
         Modelling choices (defaults when ``None``).
     actuator : ActuatorSpec or None
         Cylinder of the ``actuator`` load (defaults when ``None``).
+    fluid : FluidProperties or None
+        Fluid constants replacing the registry entry of ``pump.fluid.name`` (the ``fluid.``
+        sources of the table; :func:`pumpfdi.prototype.sensitivity.field_jacobian` perturbs
+        them). ``None`` reads the registry.
+    bearing : BearingType or None
+        Bearing-type constants replacing the registry entry of ``pump.bearings.type`` (the
+        ``bearing.`` sources). ``None`` reads the registry.
 
     Returns
     -------
@@ -173,13 +183,14 @@ def build_arrays(
     act = actuator or ActuatorSpec()
     brg = pump.bearings
     try:
-        btype = BEARINGS[brg.type]
+        btype = BEARINGS[brg.type] if bearing is None else bearing
     except KeyError as exc:
         raise ConfigError(f"bearings.type: unknown bearing type {brg.type!r}") from exc
     c0 = getattr(brg, "static_load_rating_n", None) or 0.0
     if btype.kind == "deep-groove-ball" and c0 <= 0.0:
         raise ConfigError("bearings.static_load_rating_n: required for deep groove ball bearings")
-    src = Sources(pump, opt, act, fluid_properties(pump.fluid.name), btype)
+    fl = fluid_properties(pump.fluid.name) if fluid is None else fluid
+    src = Sources(pump, opt, act, fl, btype)
     prm = np.array([p.value(src) for p in PARAMETERS], dtype=np.float64)
     if not np.all(np.isfinite(prm)):
         bad = [name for name, v in zip(L.PARAM_NAMES, prm, strict=True) if not math.isfinite(v)]
@@ -289,25 +300,18 @@ def parameter_jacobian(
     error ``O(rel_step^2)`` of the smooth (regularised) laws, rounding about
     ``1e-16 / rel_step`` of the right-hand side.
     """
-    if not (math.isfinite(rel_step) and 0.0 < rel_step < 0.1):
-        raise ConfigError(f"rel_step: {rel_step!r} is not in (0, 0.1)")
-    from pumpfdi.prototype.rhs import evaluate, hydrostatic_table
+    check_rel_step(rel_step)
+    from pumpfdi.prototype.rhs import hydrostatic_table
 
     n = model.clr.size
-    ns = y.size
-    y = np.ascontiguousarray(y, dtype=np.float64)
-    cols = [_parameter_slot(name, n) for name in names]
-    jf = np.zeros((ns, len(cols)))
-    jo = np.zeros((L.N_OUT, len(cols)))
-    f = np.empty(ns)
-    out = np.empty(L.N_OUT)
-    jac = np.empty((0, 0))
-    for k, (name, kind, slot) in enumerate(cols):
+    columns = []
+    for name in names:
+        name, kind, slot = _parameter_slot(name, n)
         base = model.prm if kind == "prm" else model.clr if kind == "clr" else model.ecc
         v = float(base[slot])
         h = rel_step * abs(v) if v != 0.0 else rel_step
-        res = []
-        for sign in (1.0, -1.0):
+        stencil = []
+        for weight, sign in ((0.5, 1.0), (-0.5, -1.0)):
             arr = base.copy()
             arr[slot] = v + sign * h
             if kind == "prm":
@@ -317,11 +321,58 @@ def parameter_jacobian(
                 m = model._replace(clr=arr)
             else:
                 m = model._replace(ecc=arr)
-            evaluate(t, y, m, f, jac, out, False)
-            res.append((f.copy(), out.copy()))
-        jf[:, k] = (res[0][0] - res[1][0]) / (2.0 * h)
-        jo[:, k] = (res[0][1] - res[1][1]) / (2.0 * h)
+            stencil.append((weight, m))
+        columns.append((h, stencil))
+    jf, jo = stencil_jacobian(t, y, columns)
     return (jf, jo) if outputs else jf
+
+
+def check_rel_step(rel_step: float) -> None:
+    """Raise :class:`~pumpfdi.errors.ConfigError` unless ``0 < rel_step < 0.1``. [-]"""
+    if not (math.isfinite(rel_step) and 0.0 < rel_step < 0.1):
+        raise ConfigError(f"rel_step: {rel_step!r} is not in (0, 0.1)")
+
+
+def stencil_jacobian(
+    t: float,
+    y: np.ndarray,
+    columns: Sequence[tuple[float, Sequence[tuple[float, CompiledModel]]]],
+) -> tuple[np.ndarray, np.ndarray]:
+    """Finite-difference columns of the right-hand side and its outputs over model variants.
+
+    Parameters
+    ----------
+    t : float
+        Time. [s]
+    y : ndarray
+        State. [SI]
+    columns : sequence
+        One ``(h, stencil)`` per column: the step ``h`` and ``(weight, model)`` pairs; the
+        column is ``sum(weight * f(model)) / h``. [parameter unit], [-]
+
+    Returns
+    -------
+    tuple of ndarray
+        ``df/dtheta`` ``(n_states, n_columns)`` and ``dout/dtheta`` ``(N_OUT, n_columns)``.
+        [state units / parameter unit]
+    """
+    from pumpfdi.prototype.rhs import evaluate
+
+    y = np.ascontiguousarray(y, dtype=np.float64)
+    ns = y.size
+    jf = np.zeros((ns, len(columns)))
+    jo = np.zeros((L.N_OUT, len(columns)))
+    f = np.empty(ns)
+    out = np.empty(L.N_OUT)
+    jac = np.empty((0, 0))
+    for k, (h, stencil) in enumerate(columns):
+        for weight, m in stencil:
+            evaluate(t, y, m, f, jac, out, False)
+            jf[:, k] += weight * f
+            jo[:, k] += weight * out
+        jf[:, k] /= h
+        jo[:, k] /= h
+    return jf, jo
 
 
 def _parameter_slot(name: str, n: int) -> tuple[str, str, int]:

@@ -291,8 +291,7 @@ def _resolve_pump(
 ) -> _Field:
     if group is None or group not in GROUPS:
         raise ConfigError(
-            f"parameter {name!r}: expected pump.<group>.<key> with a group of "
-            f"{', '.join(GROUPS)}"
+            f"parameter {name!r}: expected pump.<group>.<key> with a group of {', '.join(GROUPS)}"
         )
     section = getattr(base.pump, group)
     known = list(type(section).model_fields)

@@ -298,7 +298,15 @@ def parameter_jacobian(
     every other slot fixed, also the derived ones (``bridge_min_angle_rad`` does not follow
     ``film_reference_m``; the hydrostatic table does follow the plate radii). Truncation
     error ``O(rel_step^2)`` of the smooth (regularised) laws, rounding about
-    ``1e-16 / rel_step`` of the right-hand side.
+    ``1e-16 / rel_step`` of the right-hand side [1]_. This is the derivative the compiled
+    code sees slot by slot; by a physical parameter (a ``ParameterSet`` field, derived slots
+    following it) use :func:`pumpfdi.prototype.sensitivity.field_jacobian`, which equals the
+    chain rule over these columns.
+
+    References
+    ----------
+    .. [1] J. Nocedal and S. J. Wright, *Numerical Optimization*, 2nd ed., Springer, 2006,
+       sec. 8.1.
     """
     check_rel_step(rel_step)
     from pumpfdi.prototype.rhs import hydrostatic_table

@@ -8,7 +8,9 @@ from and a doc line. Everything else is generated from the table:
 * the slot constants and ``layout.PARAM_NAMES`` / ``layout.pidx`` (:mod:`.layout`);
 * the packed float64 vector (:func:`pumpfdi.prototype.model.build_arrays`);
 * the human-readable table of docs/prototype.md (:func:`markdown_table`, tested to be current);
-* the names :func:`pumpfdi.prototype.model.parameter_jacobian` differentiates by.
+* the names :func:`pumpfdi.prototype.model.parameter_jacobian` differentiates by (packed
+  slots); :func:`pumpfdi.prototype.sensitivity.field_jacobian` differentiates by the
+  ``source`` paths, packing each perturbed set again so derived rows follow.
 
 Adding a parameter is one row here (and its use in ``rhs.py``).
 

@@ -315,3 +315,23 @@ def test_model_from_other_inputs_is_refused():
     with pytest.raises(PumpfdiError, match="rel_step"):
         field_jacobian(_compiled(pump), 0.0, y, ["pump.leakage.plate_film_m"], pump,
                        rel_step=math.inf)  # fmt: skip
+
+
+def test_actuator_fields_against_the_rod_equation():
+    # rod equation of the actuator load (rhs._load): m dv/dt = p_a A_a - p_b A_b - F - c v
+    # - F_c tanh(v / v_t) - stops, nothing else depends on m or c:
+    # d(dv/dt)/dm = -(dv/dt) / m and d(dv/dt)/dc = -v / m, in the rod-velocity row only
+    pump = load_pump("eha-mbd7")
+    cm = _compiled(pump, load=L.LOAD_ACTUATOR)
+    n = cm.clr.size
+    y = _state(n, 900.0)
+    *_, i_xr, i_vr = L.offsets(n)
+    y[[i_xr, i_vr]] = [0.01, 0.05]
+    f = _rhs(cm, y)[0]
+    act = cm.prm[[L.ACT_M, L.ACT_C]]
+    jac = field_jacobian(cm, 0.0, y, ["actuator.mass_kg", "actuator.viscous_n_s_m"], pump)
+    assert f[i_vr] != 0.0
+    # central differences at 1e-5: 1/m is smooth, truncation 1e-10 relative; c v is linear
+    assert jac[i_vr, 0] == pytest.approx(-f[i_vr] / act[0], rel=1e-8)
+    assert jac[i_vr, 1] == pytest.approx(-y[i_vr] / act[0], rel=1e-8)
+    assert np.count_nonzero(jac[:, 0]) == 1 and np.count_nonzero(jac[:, 1]) == 1

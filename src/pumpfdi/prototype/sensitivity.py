@@ -34,8 +34,10 @@ from pumpfdi.params.keys import split_edge
 from pumpfdi.params.schema import GROUPS
 from pumpfdi.physics.bearings import BEARINGS, BearingType
 from pumpfdi.physics.fluid import FluidProperties, fluid_properties
+from pumpfdi.prototype import layout as L
 from pumpfdi.prototype.layout import CompiledModel
 from pumpfdi.prototype.model import (
+    _HS_INPUTS,
     ActuatorSpec,
     ModelArrays,
     ModelOptions,
@@ -55,6 +57,8 @@ _NAME: Final = re.compile(
 _CENTRAL: Final = ((1.0, 0.5), (-1.0, -0.5))
 _FORWARD: Final = ((0.0, -1.5), (1.0, 2.0), (2.0, -0.5))
 _BACKWARD: Final = ((0.0, 1.5), (-1.0, -2.0), (-2.0, 0.5))
+#: Slots the hydrostatic barrel-force table is computed from (``rhs.hydrostatic_table``).
+_HS_SLOTS: Final = np.array(sorted(L.pidx(name) for name in _HS_INPUTS))
 
 
 @dataclass(frozen=True)
@@ -248,6 +252,8 @@ def _variant(
         arrays = fld.setter(base, value).arrays()
     except ConfigError:
         return None
+    if all(arrays.prm[_HS_SLOTS] == model.prm[_HS_SLOTS]):  # the hydrostatic table holds
+        return model._replace(prm=arrays.prm, clr=arrays.clearance_m, ecc=arrays.eccentricity)
     return arrays.compiled(model.pt, model.pv, model.load, model.drive)
 
 

@@ -335,3 +335,34 @@ def test_actuator_fields_against_the_rod_equation():
     assert jac[i_vr, 0] == pytest.approx(-f[i_vr] / act[0], rel=1e-8)
     assert jac[i_vr, 1] == pytest.approx(-y[i_vr] / act[0], rel=1e-8)
     assert np.count_nonzero(jac[:, 0]) == 1 and np.count_nonzero(jac[:, 1]) == 1
+
+
+@pytest.mark.parametrize("speed_rad_s", [0.0, 900.0])
+def test_field_derivative_of_the_leakage_conductances(speed_rad_s):
+    # the conductances the diagnosis health mapping is computed from (leakage_conductances):
+    # G_i = pi r h_i^3 (1 + 1.5 eps^2) / (6 eta L) (003 eq. 3), eps = e/h a ratio of the
+    # speed: dG_i/dh_i = 3 G_i / h_i, dG_i/dL = -G_i / L, nothing for j != i; the port-A
+    # drain G_pc + sum_i f_i (G_gap,i + G_land,i) then moves by f_i 3 G_i / h_i
+    from pumpfdi.prototype import field_derivative, leakage_conductances
+
+    pump = load_pump("eha-mbd7")
+    n = pump.geometry.n_pistons
+
+    def conductances(inputs):
+        lc = leakage_conductances(
+            inputs.pump, TEMP_K, speed_rad_s, options=inputs.options, angle_points=360
+        )
+        return np.array([*lc.piston_gap_m3_s_pa, lc.port_drain_m3_s_pa("a")])
+
+    lc = leakage_conductances(pump, TEMP_K, speed_rad_s, angle_points=360)
+    g = np.array(lc.piston_gap_m3_s_pa)
+    h = np.array(pump.leakage.piston_clearance_m)
+    names = [f"pump.leakage.piston_clearance_m[{i}]" for i in range(n)]
+    d = field_derivative(conductances, [*names, "pump.geometry.piston_length_m"], pump)
+    # central differences at 1e-5 of a cubic: truncation 1e-10 relative
+    np.testing.assert_allclose(np.diag(d[:n, :n]), 3.0 * g / h, rtol=1e-8)
+    assert np.all(d[:n, :n][~np.eye(n, dtype=bool)] == 0.0)
+    np.testing.assert_allclose(d[:n, n], -g / pump.geometry.piston_length_m, rtol=1e-8)
+    frac = np.array(lc.port_a_fraction)
+    assert np.any(frac > 0.0)
+    np.testing.assert_allclose(d[n, :n], frac * 3.0 * g / h, rtol=1e-8, atol=1e-30)

@@ -22,7 +22,7 @@ from pumpfdi.prototype.conductances import LeakageConductances, leakage_conducta
 from pumpfdi.prototype.loads import piston_thrust_loads, run_piston_thrust_loads  # noqa: E402
 from pumpfdi.prototype.model import ActuatorSpec, ModelOptions, parameter_jacobian  # noqa: E402
 from pumpfdi.prototype.profiles import Profile, builtin_profiles, load_profile  # noqa: E402
-from pumpfdi.prototype.sensitivity import field_jacobian  # noqa: E402
+from pumpfdi.prototype.sensitivity import field_derivative, field_jacobian  # noqa: E402
 from pumpfdi.prototype.simulate import SolverSettings, simulate  # noqa: E402
 
 __all__ = [
@@ -33,6 +33,7 @@ __all__ = [
     "SensorSpec",
     "SolverSettings",
     "builtin_profiles",
+    "field_derivative",
     "field_jacobian",
     "leakage_conductances",
     "load_profile",

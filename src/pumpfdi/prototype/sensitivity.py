@@ -10,8 +10,11 @@ packed again through :func:`~pumpfdi.prototype.model.build_arrays` (the one para
 bridge length, bearing load shares, piston area and radius, the hydrostatic-force table)
 follows its source. The names are the table's own source paths (its ``source`` column).
 
-:func:`~pumpfdi.prototype.model.parameter_jacobian` is the special case of one packed slot
-held against all others (what the compiled code sees, without the derived-slot chain).
+:func:`field_derivative` applies the same names, steps and rebuilds to any quantity computed
+from the inputs (a leakage conductance of :func:`~pumpfdi.prototype.leakage_conductances`, a
+diagnosis health equivalent). :func:`~pumpfdi.prototype.model.parameter_jacobian` is the
+special case of one packed slot held against all others (what the compiled code sees,
+without the derived-slot chain).
 """
 
 from __future__ import annotations
@@ -62,8 +65,22 @@ _HS_SLOTS: Final = np.array(sorted(L.pidx(name) for name in _HS_INPUTS))
 
 
 @dataclass(frozen=True)
-class _Inputs:
-    """The objects a model is built from."""
+class ModelInputs:
+    """The objects a model is built from (the name spaces of :data:`SPACES`).
+
+    Attributes
+    ----------
+    pump : ParameterSet
+        Parameter set.
+    options : ModelOptions
+        Modelling choices.
+    actuator : ActuatorSpec
+        Cylinder of the ``actuator`` load.
+    fluid : FluidProperties
+        Fluid constants (registry entry of ``pump.fluid.name`` unless replaced).
+    bearing : BearingType
+        Bearing-type constants (registry entry of ``pump.bearings.type`` unless replaced).
+    """
 
     pump: ParameterSet
     options: ModelOptions
@@ -71,7 +88,27 @@ class _Inputs:
     fluid: FluidProperties
     bearing: BearingType
 
+    @classmethod
+    def of(
+        cls,
+        pump: ParameterSet,
+        options: ModelOptions | None = None,
+        actuator: ActuatorSpec | None = None,
+        fluid: FluidProperties | None = None,
+        bearing: BearingType | None = None,
+    ) -> ModelInputs:
+        """The inputs with registry entries and defaults filled in."""
+        fl = fluid or fluid_properties(pump.fluid.name)
+        try:
+            brg = bearing or BEARINGS[pump.bearings.type]
+        except KeyError as exc:
+            raise ConfigError(
+                f"bearings.type: unknown bearing type {pump.bearings.type!r}"
+            ) from exc
+        return cls(pump, options or ModelOptions(), actuator or ActuatorSpec(), fl, brg)
+
     def arrays(self) -> ModelArrays:
+        """The packed model arrays (:func:`~pumpfdi.prototype.model.build_arrays`)."""
         return build_arrays(
             self.pump, self.options, self.actuator, fluid=self.fluid, bearing=self.bearing
         )
@@ -84,7 +121,7 @@ class _Field:
     name: str
     value: float
     scale: float
-    setter: Callable[[_Inputs, float], _Inputs]
+    setter: Callable[[ModelInputs, float], ModelInputs]
 
 
 def field_jacobian(
@@ -199,36 +236,129 @@ def field_jacobian(
     True
     """
     check_rel_step(rel_step)
-    fl = fluid or fluid_properties(pump.fluid.name)
-    try:
-        brg = bearing or BEARINGS[pump.bearings.type]
-    except KeyError as exc:
-        raise ConfigError(f"bearings.type: unknown bearing type {pump.bearings.type!r}") from exc
-    base = _Inputs(pump, options or ModelOptions(), actuator or ActuatorSpec(), fl, brg)
+    base = ModelInputs.of(pump, options, actuator, fluid, bearing)
     _check_model(model, base.arrays())
-    resolved = [_resolve(name, base) for name in names]
-    columns = []
-    for fld in resolved:
-        h = rel_step * (abs(fld.value) if fld.value != 0.0 else fld.scale)
-        variants: dict[float, CompiledModel | None] = {0.0: model}
-        stencil = None
-        for candidate in (_CENTRAL, _FORWARD, _BACKWARD):
-            if any(k in variants and variants[k] is None for k, _ in candidate):
-                continue
-            for k, _ in candidate:
-                if k not in variants:
-                    variants[k] = _variant(model, base, fld, fld.value + k * h)
-            if all(variants[k] is not None for k, _ in candidate):
-                stencil = [(w, typing.cast(CompiledModel, variants[k])) for k, w in candidate]
-                break
-        if stencil is None:
-            raise ConfigError(
-                f"{fld.name}: cannot step {fld.value:g} by {h:g} to either side within the "
-                f"parameter-set schema (try a smaller rel_step)"
-            )
-        columns.append((h, stencil))
+    fields = [_resolve(name, base) for name in names]
+    columns = [
+        _stencil(fld, base, rel_step, lambda inputs: _variant(model, inputs), model)
+        for fld in fields
+    ]
     jf, jo = stencil_jacobian(t, y, columns)
     return (jf, jo) if outputs else jf
+
+
+def field_derivative(
+    func: Callable[[ModelInputs], Any],
+    names: Sequence[str],
+    pump: ParameterSet,
+    options: ModelOptions | None = None,
+    actuator: ActuatorSpec | None = None,
+    *,
+    fluid: FluidProperties | None = None,
+    bearing: BearingType | None = None,
+    rel_step: float = 1e-5,
+) -> np.ndarray:
+    """Derivative of any quantity computed from the model inputs by named input fields.
+
+    The names, the step rule and the stencils are those of :func:`field_jacobian`; ``func``
+    is evaluated on the inputs with one field perturbed (a new validated parameter set, or a
+    replaced dataclass). For instance the sensitivity of a leakage conductance of
+    :func:`~pumpfdi.prototype.leakage_conductances` (what a diagnosis health parameter is
+    mapped from) to a fault's drifted field.
+
+    Parameters
+    ----------
+    func : callable
+        ``ModelInputs -> float or array``; a :class:`~pumpfdi.errors.ConfigError` it raises
+        at a perturbed point marks that side as outside the schema. [-]
+    names : sequence of str
+        Source paths (:func:`field_jacobian`).
+    pump : ParameterSet
+        Parameter set.
+    options : ModelOptions or None
+        Modelling choices (defaults when ``None``).
+    actuator : ActuatorSpec or None
+        Cylinder (defaults when ``None``).
+    fluid : FluidProperties or None
+        Fluid constants (the registry entry when ``None``).
+    bearing : BearingType or None
+        Bearing-type constants (the registry entry when ``None``).
+    rel_step : float
+        Relative step (:func:`field_jacobian`). [-]
+
+    Returns
+    -------
+    ndarray
+        Shape ``(*shape of func's value, len(names))``. [func unit / field unit]
+
+    Raises
+    ------
+    ConfigError
+        As :func:`field_jacobian`.
+
+    Notes
+    -----
+    Central differences, or the second-order one-sided stencils at a schema bound, with
+    ``h = rel_step |v|`` (``rel_step`` times the schema upper bound for a zero field); see
+    :func:`field_jacobian` and its References.
+
+    Examples
+    --------
+    >>> import pumpfdi
+    >>> from pumpfdi.prototype import leakage_conductances
+    >>> pump = pumpfdi.load_pump("eha-mbd7")
+    >>> def gap0(inputs):
+    ...     lc = leakage_conductances(inputs.pump, 313.15, options=inputs.options)
+    ...     return lc.piston_gap_m3_s_pa[0]
+    >>> d = field_derivative(gap0, ["pump.leakage.piston_clearance_m[0]"], pump)
+    >>> h0 = pump.leakage.piston_clearance_m[0]
+    >>> round(float(d[0]) * h0 / gap0(ModelInputs.of(pump)), 6)  # G ~ h^3 (003 eq. 3)
+    3.0
+    """
+    check_rel_step(rel_step)
+    base = ModelInputs.of(pump, options, actuator, fluid, bearing)
+    f0 = np.asarray(func(base), dtype=np.float64)
+    fields = [_resolve(name, base) for name in names]
+
+    def evaluate(inputs: ModelInputs) -> np.ndarray:
+        return np.asarray(func(inputs), dtype=np.float64)
+
+    out = np.zeros((*f0.shape, len(fields)))
+    for k, fld in enumerate(fields):
+        h, stencil = _stencil(fld, base, rel_step, evaluate, f0)
+        out[..., k] = sum(w * v for w, v in stencil) / h
+    return out
+
+
+_T = typing.TypeVar("_T")
+
+
+def _stencil(
+    fld: _Field,
+    base: ModelInputs,
+    rel_step: float,
+    make: Callable[[ModelInputs], _T | None],
+    at_value: _T,
+) -> tuple[float, list[tuple[float, _T]]]:
+    """Step and ``(weight, value)`` pairs of one field's difference (central, else one-sided
+    where a side leaves the schema)."""
+    h = rel_step * (abs(fld.value) if fld.value != 0.0 else fld.scale)
+    variants: dict[float, _T | None] = {0.0: at_value}
+    for candidate in (_CENTRAL, _FORWARD, _BACKWARD):
+        if any(k in variants and variants[k] is None for k, _ in candidate):
+            continue
+        for k, _ in candidate:
+            if k not in variants:
+                try:
+                    variants[k] = make(fld.setter(base, fld.value + k * h))
+                except ConfigError:
+                    variants[k] = None
+        if all(variants[k] is not None for k, _ in candidate):
+            return h, [(w, typing.cast(_T, variants[k])) for k, w in candidate]
+    raise ConfigError(
+        f"{fld.name}: cannot step {fld.value:g} by {h:g} to either side within the "
+        f"parameter-set schema (try a smaller rel_step)"
+    )
 
 
 def _check_model(model: CompiledModel, arrays: ModelArrays) -> None:
@@ -244,20 +374,15 @@ def _check_model(model: CompiledModel, arrays: ModelArrays) -> None:
             )
 
 
-def _variant(
-    model: CompiledModel, base: _Inputs, fld: _Field, value: float
-) -> CompiledModel | None:
-    """The model with one field set to ``value`` (``None`` when the schema rejects it)."""
-    try:
-        arrays = fld.setter(base, value).arrays()
-    except ConfigError:
-        return None
+def _variant(model: CompiledModel, inputs: ModelInputs) -> CompiledModel:
+    """``model`` with the parameters of ``inputs`` (profile, load and drive kept)."""
+    arrays = inputs.arrays()
     if all(arrays.prm[_HS_SLOTS] == model.prm[_HS_SLOTS]):  # the hydrostatic table holds
         return model._replace(prm=arrays.prm, clr=arrays.clearance_m, ecc=arrays.eccentricity)
     return arrays.compiled(model.pt, model.pv, model.load, model.drive)
 
 
-def _resolve(name: str, base: _Inputs) -> _Field:
+def _resolve(name: str, base: ModelInputs) -> _Field:
     """Value, step scale and setter of a field name (one ConfigError line otherwise)."""
     m = _NAME.match(name)
     if m is None:
@@ -285,7 +410,7 @@ def _resolve(name: str, base: _Inputs) -> _Field:
         raise ConfigError(f"parameter {name!r}: unknown field{_near(key, known, space)}")
     value = _number(name, getattr(obj, key))
 
-    def setter(inputs: _Inputs, v: float) -> _Inputs:
+    def setter(inputs: ModelInputs, v: float) -> ModelInputs:
         new = dataclasses.replace(getattr(inputs, space), **{key: v})
         return dataclasses.replace(inputs, **{space: new})
 
@@ -293,7 +418,7 @@ def _resolve(name: str, base: _Inputs) -> _Field:
 
 
 def _resolve_pump(
-    name: str, base: _Inputs, group: str | None, key: str, index: str | None
+    name: str, base: ModelInputs, group: str | None, key: str, index: str | None
 ) -> _Field:
     if group is None or group not in GROUPS:
         raise ConfigError(
@@ -331,7 +456,7 @@ def _resolve_pump(
     value = _number(name, raw)
     bound = _upper_bound(type(section).model_fields[key].annotation, type(section), key)
 
-    def setter(inputs: _Inputs, v: float) -> _Inputs:
+    def setter(inputs: ModelInputs, v: float) -> ModelInputs:
         return dataclasses.replace(inputs, pump=inputs.pump.with_overrides({path: v}))
 
     return _Field(name, value, bound, setter)

@@ -79,7 +79,47 @@ def conformal_threshold(scores: FloatArray, alpha: float) -> float:
     return float(s[rank - 1])
 
 
-class HealthDetector(OutlierMixin, BaseEstimator):  # type: ignore[misc]
+class ConformalStatisticMixin:
+    """The outlier interface of an estimator with a statistic and a conformal threshold.
+
+    The three detectors of the diagnosis layer (:class:`HealthDetector`,
+    :class:`pumpfdi.diagnosis.glr.SignatureGLR`,
+    :class:`pumpfdi.diagnosis.novelty.SignatureNovelty`) each define ``statistic(X)`` (larger
+    is less normal) and fit ``calibration_scores_`` (sorted out-of-fold statistics) and
+    ``offset_ = -threshold_``; this mixin derives scikit-learn's outlier methods from them
+    once: ``score_samples = -statistic`` (higher is more normal), ``decision_function =
+    score_samples - offset_`` (negative: an outlier), ``predict`` in {+1, -1}, and the
+    conformal ``p_value`` (:func:`rank_p_value`). Put it before ``OutlierMixin`` in the bases.
+    """
+
+    calibration_scores_: FloatArray
+    offset_: float
+
+    def statistic(self, X: Any) -> FloatArray:
+        """The detector's statistic of each row (larger is less normal). [-]"""
+        raise NotImplementedError
+
+    def score_samples(self, X: Any) -> FloatArray:
+        """``-statistic`` (higher is more normal, scikit-learn's convention). [-]"""
+        out: FloatArray = -self.statistic(X)
+        return out
+
+    def decision_function(self, X: Any) -> FloatArray:
+        """``threshold - statistic``: negative for an outlier (faulty or novel) run. [-]"""
+        out: FloatArray = self.score_samples(X) - self.offset_
+        return out
+
+    def predict(self, X: Any) -> npt.NDArray[np.int64]:
+        """+1 inlier, -1 outlier (scikit-learn's outlier convention)."""
+        out: npt.NDArray[np.int64] = np.where(self.decision_function(X) < 0.0, -1, 1)
+        return out
+
+    def p_value(self, X: Any) -> FloatArray:
+        """Conformal p-value of each row: ``(1 + #{calibration scores >= s}) / (n + 1)``. [-]"""
+        return rank_p_value(self.calibration_scores_, self.statistic(X))
+
+
+class HealthDetector(ConformalStatisticMixin, OutlierMixin, BaseEstimator):  # type: ignore[misc]
     """Healthy-or-not from normalised residuals, with a conformal false-alarm threshold.
 
     Parameters
@@ -231,25 +271,6 @@ class HealthDetector(OutlierMixin, BaseEstimator):  # type: ignore[misc]
         check_is_fitted(self)
         x = validate_data(self, X, dtype=np.float64, reset=False)
         return self._d2(x, self.location_, self.precision_)
-
-    def score_samples(self, X: Any) -> FloatArray:
-        """``-d^2`` (higher is more normal, scikit-learn's convention). [-]"""
-        out: FloatArray = -self.statistic(X)
-        return out
-
-    def decision_function(self, X: Any) -> FloatArray:
-        """``threshold - d^2``: negative for a faulty run. [-]"""
-        out: FloatArray = self.score_samples(X) - self.offset_
-        return out
-
-    def predict(self, X: Any) -> npt.NDArray[np.int64]:
-        """+1 healthy, -1 faulty (scikit-learn's outlier convention)."""
-        out: npt.NDArray[np.int64] = np.where(self.decision_function(X) < 0.0, -1, 1)
-        return out
-
-    def p_value(self, X: Any) -> FloatArray:
-        """Conformal p-value of each row: ``(1 + #{healthy scores >= d^2}) / (n + 1)``. [-]"""
-        return rank_p_value(self.calibration_scores_, self.statistic(X))
 
 
 def rank_p_value(calibration: FloatArray, scores: FloatArray) -> FloatArray:

@@ -9,11 +9,20 @@ as ``ekf_*``) and fits, in this order:
 2. the nominal surrogate of every candidate feature (:class:`.residuals.NominalResiduals`)
    on the healthy rows; the residuals of *every* row are computed out-of-condition (the
    surrogate fitted without that row's condition, ``GroupKFold``), as a diagnosed Run's are;
+   the faulty rows' sensor noise is then re-drawn (:func:`transplant_noise`: the design
+   simulates every faulty case at one noise seed, whose realisation is the same at every
+   condition; the fault's noise-free effect is kept and a healthy row's noise of another seed
+   of the same condition added), so no step below learns one noise draw;
 3. feature selection: the candidates whose residual moves by at least ``min_sensitivity``
    healthy sigmas (median over the rows) for the top severity of some single fault, and that
    healthy runs give (NaN in under 5 % of them): indicators whose scatter is small against
    their fault sensitivity (issue 8);
-4. detection (:class:`.detect.HealthDetector`) on the healthy residuals;
+4. detection on the healthy residuals: the Mahalanobis statistic
+   (:class:`.detect.HealthDetector`), the generalised likelihood ratio of the signature
+   curves (:class:`.glr.SignatureGLR`) and the isolation classifier's probability of "not
+   healthy", combined by their smallest conformal p-value against a threshold
+   (:func:`.detect.combined_threshold`) calibrated on the same healthy rows, so the
+   combination keeps the false-alarm rate;
 5. isolation (:func:`.classify.make_fault_classifier`) on every row, classes ``healthy``,
    single faults and pairs; an out-of-condition confusion matrix gives the ambiguity groups;
 6. severity (:class:`.severity.SeverityRegressor`) per single fault, with conformal intervals;

@@ -38,7 +38,7 @@ import numpy.typing as npt
 from sklearn.base import BaseEstimator, OutlierMixin, RegressorMixin
 from sklearn.utils.validation import check_is_fitted, validate_data
 
-from pumpfdi.diagnosis.detect import conformal_threshold, rank_p_value
+from pumpfdi.diagnosis.detect import ConformalStatisticMixin, conformal_threshold
 
 FloatArray = npt.NDArray[np.float64]
 #: Largest severity of a signature curve (the last library segment extended linearly). [-]
@@ -92,7 +92,7 @@ def signature_curve(x: FloatArray, severity: FloatArray, grid: FloatArray) -> Fl
     return out
 
 
-class SignatureGLR(OutlierMixin, BaseEstimator):  # type: ignore[misc]
+class SignatureGLR(ConformalStatisticMixin, OutlierMixin, BaseEstimator):  # type: ignore[misc]
     """GLR of every library fault signature against health (+1 healthy, -1 faulty).
 
     Parameters
@@ -211,25 +211,6 @@ class SignatureGLR(OutlierMixin, BaseEstimator):  # type: ignore[misc]
         w = self._whiten(X)
         g, _ = self.class_glr(X)
         out: FloatArray = np.einsum("ij,ij->i", w, w) - g.max(axis=1)
-        return out
-
-    def p_value(self, X: Any) -> FloatArray:
-        """Conformal p-value of ``G`` against the healthy calibration rows. [-]"""
-        return rank_p_value(self.calibration_scores_, self.statistic(X))
-
-    def score_samples(self, X: Any) -> FloatArray:
-        """``-G`` (higher is more normal). [-]"""
-        out: FloatArray = -self.statistic(X)
-        return out
-
-    def decision_function(self, X: Any) -> FloatArray:
-        """``threshold - G``: negative for a faulty run. [-]"""
-        out: FloatArray = self.score_samples(X) - self.offset_
-        return out
-
-    def predict(self, X: Any) -> npt.NDArray[np.int64]:
-        """+1 healthy, -1 faulty."""
-        out: npt.NDArray[np.int64] = np.where(self.decision_function(X) < 0.0, -1, 1)
         return out
 
     def __sklearn_tags__(self) -> Any:

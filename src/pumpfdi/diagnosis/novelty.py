@@ -33,7 +33,7 @@ from sklearn.base import BaseEstimator, OutlierMixin
 from sklearn.utils.validation import check_is_fitted, validate_data
 
 from pumpfdi.diagnosis.classify import COMPRESS_SCALE
-from pumpfdi.diagnosis.detect import conformal_threshold
+from pumpfdi.diagnosis.detect import ConformalStatisticMixin, conformal_threshold
 
 FloatArray = npt.NDArray[np.float64]
 #: Extension of a curve's last segment beyond its largest severity (fraction of its length).
@@ -84,7 +84,7 @@ def _distance(p: FloatArray, curves: list[FloatArray], scale: FloatArray) -> Flo
     return best
 
 
-class SignatureNovelty(OutlierMixin, BaseEstimator):  # type: ignore[misc]
+class SignatureNovelty(ConformalStatisticMixin, OutlierMixin, BaseEstimator):  # type: ignore[misc]
     """Known fault signature or novel, with a conformal rate of wrongly calling it novel.
 
     Parameters
@@ -172,20 +172,9 @@ class SignatureNovelty(OutlierMixin, BaseEstimator):  # type: ignore[misc]
         """The score (name kept for the Diagnosis's ``novelty.ratio``). [-]"""
         return self.novelty_score(X)
 
-    def score_samples(self, X: Any) -> FloatArray:
-        """``-score`` (higher is more like the library). [-]"""
-        out: FloatArray = -self.novelty_score(X)
-        return out
-
-    def decision_function(self, X: Any) -> FloatArray:
-        """``threshold - score``: negative for a novel run. [-]"""
-        out: FloatArray = self.score_samples(X) - self.offset_
-        return out
-
-    def predict(self, X: Any) -> npt.NDArray[np.int64]:
-        """+1 like a library fault, -1 novel."""
-        out: npt.NDArray[np.int64] = np.where(self.decision_function(X) < 0.0, -1, 1)
-        return out
+    def statistic(self, X: Any) -> FloatArray:
+        """The novelty score (:meth:`novelty_score`). [-]"""
+        return self.novelty_score(X)
 
     def nearest(self, X: Any, k: int = 3) -> tuple[FloatArray, npt.NDArray[np.int64]]:
         """Whitened distances and indices of the ``k`` nearest library rows of each run."""

@@ -15,6 +15,7 @@ Two kinds of diagnosis stand behind the Monitor here:
 from __future__ import annotations
 
 import math
+import threading
 import time
 from dataclasses import dataclass
 from pathlib import Path
@@ -36,8 +37,14 @@ RATE_HZ = 1000.0  # the fake library's sample rate (the real one is 20 kHz)
 class FakeEngine:
     """DiagnosisEngine stand-in (module docstring)."""
 
-    def __init__(self, delay_s: float = 0.0, profile: dict[str, Any] | None = None) -> None:
+    def __init__(
+        self,
+        delay_s: float = 0.0,
+        profile: dict[str, Any] | None = None,
+        gate: threading.Event | None = None,
+    ) -> None:
         self.delay_s = delay_s
+        self.gate = gate  # when given, each diagnosis waits until it is set (at most 30 s)
         self.pump = SimpleNamespace(id="eha-mbd7")
         self.library = SimpleNamespace(path=Path("fake-library"), manifest={"profile": PROFILE})
         self._profile = profile or PROFILE
@@ -61,13 +68,13 @@ class FakeEngine:
         return {"library": "fake-library", "cases": 0, "fitted": self.ready}
 
     def diagnose(self, run: Any) -> Any:
-        import threading
-
         from pumpfdi.diagnosis.result import Candidate, Diagnosis
         from pumpfdi.errors import InputError
 
         self.threads.add(threading.current_thread().name)
         self.calls += 1
+        if self.gate is not None and not self.gate.wait(30.0):
+            raise RuntimeError("FakeEngine: the test never opened the gate")
         if self.delay_s:
             time.sleep(self.delay_s)
         if "p_a_pa" not in run.data.columns:

@@ -41,16 +41,21 @@ def test_each_check_gives_a_health_state(fake):
 
 
 def test_diagnosis_runs_off_the_receiving_thread(fake):
-    slow = FakeEngine(delay_s=0.5)
+    # the engine is held until the feeder has returned: on the receiving thread the first
+    # diagnosis would block the feeder (30 s, then every call fails); off it, feeding returns
+    # with at most one diagnosis started. No wall-clock bound, so a loaded machine cannot fail it.
+    gate = threading.Event()
+    slow = FakeEngine(gate=gate)
     with Monitor(slow, name="m2", max_pending=8) as mon:
-        t0 = time.perf_counter()
         feed_checks(mon, [0.2, 0.3, 0.4])
-        fed = time.perf_counter() - t0
+        started = slow.calls
+        gate.set()
         assert mon.wait_idle(20)
-    # three diagnoses of 0.5 s each ran while feeding took far less than one of them
-    assert fed < 0.5, fed
+        st = mon.stats()
+    assert started <= 1, started
     assert slow.calls == 3 and slow.threads == {"pumpfdi-m2"}
     assert threading.current_thread().name not in slow.threads
+    assert st["windows_diagnosed"] == 3
 
 
 def test_backpressure_blocks_the_feeder_and_loses_nothing():

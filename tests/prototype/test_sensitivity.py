@@ -366,3 +366,47 @@ def test_field_derivative_of_the_leakage_conductances(speed_rad_s):
     frac = np.array(lc.port_a_fraction)
     assert np.any(frac > 0.0)
     np.testing.assert_allclose(d[n, :n], frac * 3.0 * g / h, rtol=1e-8, atol=1e-30)
+
+
+@pytest.mark.parametrize(
+    "fault",
+    ["piston_bore_wear", "piston_bore_wear_all", "distribution_plate_wear", "fluid_aeration",
+     "refeed_check_valve_leak"],
+)  # fmt: skip
+def test_fault_severity_sensitivity_by_the_chain_rule(fault):
+    # a fault's targets are override paths: "pump." + target names the field. The
+    # sensitivity of the right-hand side to the severity s is then sum_k df/dfield_k
+    # dfield_k/ds; reference: the faulted sets at s +- 1e-4 rebuilt by apply_fault.
+    # (refeed_check_valve_leak drifts an unset optional from its nominal; at s = 0.5 it is set)
+    from pumpfdi.faults import load_faults
+    from pumpfdi.faults.apply import apply_fault, drifted_values
+
+    spec = load_faults()[fault]
+    nominal = load_pump("eha-mbd7")
+    s, ds = 0.5, 1e-4
+    pump = apply_fault(nominal, spec, s)
+    cm = _compiled(pump)
+    y = _state(cm.clr.size, 900.0)
+
+    def values(sev):
+        out = {}
+        for path, v in drifted_values(nominal, spec, sev).items():
+            if isinstance(v, tuple):  # "[*]": the whole per-piston tuple
+                out.update({f"{path}[{i}]": float(x) for i, x in enumerate(v)})
+            else:
+                out[path] = float(v)
+        return out
+
+    hi, lo = values(s + ds), values(s - ds)
+    paths = sorted(hi)
+    slope = np.array([(hi[p] - lo[p]) / (2 * ds) for p in paths])
+    jac = field_jacobian(cm, 0.0, y, [f"pump.{p}" for p in paths], pump)
+    chain = jac @ slope
+    f_hi = _rhs(_compiled(apply_fault(nominal, spec, s + ds)), y)[0]
+    f_lo = _rhs(_compiled(apply_fault(nominal, spec, s - ds)), y)[0]
+    fd = (f_hi - f_lo) / (2 * ds)
+    scale = np.max(np.abs(fd))
+    assert scale > 0.0  # the fault acts on the state derivative at this point
+    # two central differences (field 1e-5 relative, severity 1e-4 of a range of 1): the
+    # drift laws are smooth in s, 1e-5 of the column covers both truncations
+    np.testing.assert_allclose(chain, fd, rtol=0, atol=1e-5 * scale)

@@ -40,6 +40,19 @@ CASES = [
             ("duration_s", 0.5),
         ),
     ),
+    # failed at the fixed 1e6 Pa pressure scale (q_a_ripple 0.0868 vs 0.0839, 1.43 of the
+    # allowed difference); passes with the scale taken from the 18 bar port difference
+    Case(
+        "swash-9-71cc low pressure",
+        pump="swash-9-71cc",
+        profile="constant",
+        kwargs=(
+            ("speed_rad_s", 1500 * RPM),
+            ("p_a_pa", 20e5),
+            ("p_b_pa", 2e5),
+            ("duration_s", 0.5),
+        ),
+    ),
 ]
 
 
@@ -59,3 +72,14 @@ def test_mass_balance_check_is_recorded():
     # displacement flow: the sampled outputs are consistent with the integrated states to
     # 0.5 % (measured ~1e-4; issue 10 item 2 reported 0.47 L/min = 1.5 % on swash-10 before)
     assert abs(mb) < 5e-3, mb
+
+
+def test_pressure_scale_follows_the_port_pressures():
+    # ports load: 0.1 of the largest prescribed |p_a - p_b|, within [1e5, 1e6] Pa
+    # (SolverSettings docstring); recorded in the Run's solver metadata
+    low = run_case(Case("lp", profile="constant", kwargs=(("p_a_pa", 20e5), ("p_b_pa", 2e5),
+                                                          ("duration_s", 0.002))), None)
+    high = run_case(Case("hp", profile="constant", kwargs=(("duration_s", 0.002),)), None)
+    assert low.meta["solver"]["pressure_scale_pa"] == pytest.approx(1.8e5)
+    assert high.meta["solver"]["pressure_scale_pa"] == pytest.approx(1e6)  # 153/50 bar: capped
+

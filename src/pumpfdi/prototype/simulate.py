@@ -13,7 +13,7 @@ import math
 import sys
 import time
 from collections.abc import Mapping, Sequence
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, replace
 from typing import Any, Final
 
 import numpy as np
@@ -46,6 +46,15 @@ CITATIONS: Final = (
     "Rang & Angermann 2005, doi:10.1007/s10543-005-0035-y (ROS34PW2 integrator)",
 )
 _LOAD_CODE: Final = {"ports": L.LOAD_PORTS, "orifice": L.LOAD_ORIFICE, "actuator": L.LOAD_ACTUATOR}
+#: Default pressure scale of the error control, and its bounds for a ``ports`` run (measured:
+#: every shipped profile passes the 2 % tolerance test at 1e6 Pa; benchmarks/RESULTS.md,
+#: "Tolerance independence"). [Pa]
+PRESSURE_SCALE_MAX_PA: Final = 1e6
+PRESSURE_SCALE_MIN_PA: Final = 1e5
+#: Fraction of a ``ports`` run's largest prescribed ``|p_a - p_b|`` taken as its pressure
+#: scale (measured on swash-9-71cc at 2 MPa: 0.17 of the span is at the 2 % limit, 0.1 passes
+#: with margin; assumed to hold for other pumps, checked by bench_tolerance.py). [-]
+PRESSURE_SCALE_FRACTION: Final = 0.1
 _CHUNK_S: Final = 0.02
 
 
@@ -61,13 +70,25 @@ class SolverSettings:
     150 bar and rtol 1e-4) allowed flow errors of 5-20 % and made the indicators depend on the
     tolerance (issue 10, item 2). The other states are scaled by their range.
 
+    The pressure scale follows the run's pressure range where it is known before the run: with
+    the ``ports`` load the port pressures are inputs, and the default scale is
+    ``PRESSURE_SCALE_FRACTION`` (0.1) of the largest prescribed ``|p_a - p_b|``, within
+    ``[1e5, 1e6]`` Pa (:meth:`pressure_scale_for`). The flow ripple that compressibility makes
+    at the port grows with that difference, so its absolute error must shrink with it: at
+    swash-9-71cc's 2 MPa the fixed 1e6 Pa scale left ``q_a_ripple`` 3.4 % off its converged
+    value (1.43 of the allowed difference), 1.8e5 Pa puts it inside (benchmarks/RESULTS.md,
+    "Tolerance independence"). With the orifice and actuator loads the pressure is an outcome
+    of the run: their default stays 1e6 Pa, the scale every shipped profile of those loads
+    passes at.
+
     Attributes
     ----------
     rtol : float
         Relative tolerance of the local error. [-]
-    pressure_scale_pa : float
+    pressure_scale_pa : float or None
         Pressure range whose ``rtol`` fraction is the absolute error allowed on every
-        pressure state (chambers, lines, case, accumulator). [Pa]
+        pressure state (chambers, lines, case, accumulator); ``None`` (default): from the
+        run's prescribed port pressures (:meth:`pressure_scale_for`). [Pa]
     max_step_s : float
         Largest step. [s]
     max_port_fraction : float
@@ -82,7 +103,7 @@ class SolverSettings:
     """
 
     rtol: float = 1e-4
-    pressure_scale_pa: float = 1e6
+    pressure_scale_pa: float | None = None
     max_step_s: float = 1e-3
     max_port_fraction: float = 0.5
     max_steps_per_s: float = 5e6
@@ -91,7 +112,11 @@ class SolverSettings:
     def __post_init__(self) -> None:
         checks = {
             "rtol": (self.rtol, 1e-12, 1e-2),
-            "pressure_scale_pa": (self.pressure_scale_pa, 1.0, 1e9),
+            "pressure_scale_pa": (
+                PRESSURE_SCALE_MAX_PA if self.pressure_scale_pa is None else self.pressure_scale_pa,
+                1.0,
+                1e9,
+            ),
             "max_step_s": (self.max_step_s, 1e-9, 1.0),
             "max_port_fraction": (self.max_port_fraction, 1e-3, 10.0),
             "max_steps_per_s": (self.max_steps_per_s, 1e3, 1e10),
@@ -117,13 +142,59 @@ class SolverSettings:
             ]
         )
 
-    def tolerances(self, n: int) -> tuple[np.ndarray, np.ndarray]:
-        """Absolute and relative tolerance per state (SI). [state units], [-]"""
+    def pressure_scale_for(self, load: str, port_dp_pa: float | None = None) -> float:
+        """The pressure scale of a run: the set value, else from its port pressures. [Pa]
+
+        Parameters
+        ----------
+        load : str
+            The run's load (``"ports"``, ``"orifice"``, ``"actuator"``).
+        port_dp_pa : float or None
+            Largest prescribed ``|p_a - p_b|`` of a ``ports`` run. [Pa]
+
+        Returns
+        -------
+        float
+            ``pressure_scale_pa`` when set; for ``ports``,
+            ``clip(PRESSURE_SCALE_FRACTION * port_dp_pa, PRESSURE_SCALE_MIN_PA,
+            PRESSURE_SCALE_MAX_PA)``; otherwise ``PRESSURE_SCALE_MAX_PA``. [Pa]
+
+        Examples
+        --------
+        >>> s = SolverSettings()
+        >>> s.pressure_scale_for("ports", 103e5), s.pressure_scale_for("ports", 18e5)
+        (1000000.0, 180000.0)
+        >>> s.pressure_scale_for("orifice"), s.pressure_scale_for("ports", 0.0)
+        (1000000.0, 100000.0)
+        >>> SolverSettings(pressure_scale_pa=3e5).pressure_scale_for("ports", 18e5)
+        300000.0
+        """
+        if self.pressure_scale_pa is not None:
+            return float(self.pressure_scale_pa)
+        if load != "ports" or port_dp_pa is None:
+            return PRESSURE_SCALE_MAX_PA
+        return float(
+            np.clip(
+                PRESSURE_SCALE_FRACTION * abs(port_dp_pa),
+                PRESSURE_SCALE_MIN_PA,
+                PRESSURE_SCALE_MAX_PA,
+            )
+        )
+
+    def tolerances(
+        self, n: int, pressure_scale_pa: float | None = None
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """Absolute and relative tolerance per state (SI). [state units], [-]
+
+        ``pressure_scale_pa`` is the run's scale (:meth:`pressure_scale_for`); ``None``: the
+        set value, else ``PRESSURE_SCALE_MAX_PA``.
+        """
         _, _, _, _, i_xb, i_vb, i_xr, i_vr = L.offsets(n)
         ns = L.n_states(n)
         a = np.empty(ns)
         r = np.full(ns, self.rtol)
-        a[L.P0 : L.P0 + n + 4] = self.rtol * self.pressure_scale_pa
+        scale = self.pressure_scale_for("") if pressure_scale_pa is None else pressure_scale_pa
+        a[L.P0 : L.P0 + n + 4] = self.rtol * scale
         r[L.P0 : L.P0 + n + 4] = 0.0
         a[L.TH] = self.rtol  # 1 rad range
         a[L.OM] = self.rtol * 10.0
@@ -263,6 +334,10 @@ def simulate(
     charge = prof.value("charge_pa", pset.circuit.charge_pressure_pa)
     pt, pv = prof.table(charge)
     _check_envelope(pset, prof, pv, settings, load_name)
+    # the error control's pressure scale from the prescribed port pressures (recorded in meta)
+    port_dp_pa = float(np.max(np.abs(pv[:, L.C_PA] - pv[:, L.C_PB])))
+    scale_pa = settings.pressure_scale_for(load_name, port_dp_pa)
+    settings = replace(settings, pressure_scale_pa=scale_pa)
     load_code = _LOAD_CODE[load_name]
     drive_code = L.DRIVE_TORQUE if drive_name == "torque" else L.DRIVE_SPEED
     y = initial_state(model, pset, pt, pv, load_code, charge)

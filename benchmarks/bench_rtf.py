@@ -17,6 +17,12 @@ same run):
 Usage::
 
     nice -n 10 .venv/bin/python benchmarks/bench_rtf.py --seconds 0.5 [--before /tmp/before/src]
+        [--rounds 3] [--no-scipy]
+
+With ``--before`` and ``--rounds k`` the two trees are run alternately ``k`` times (after,
+before, after, before, ...) and the per-round ratios, their median and the ratio of the best
+CPU times are printed: on a shared machine one pair of child processes resolves the ratio to
+about +-10 % only.
 """
 
 from __future__ import annotations
@@ -24,6 +30,7 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import statistics
 import subprocess
 import sys
 import time
@@ -58,18 +65,34 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--seconds", type=float, default=0.5)
     ap.add_argument("--before", type=Path, help="source folder (src/) of the code before")
     ap.add_argument("--numpy-ms", type=float, default=1.0)
+    ap.add_argument("--rounds", type=int, default=1, help="alternate after/before k times")
+    ap.add_argument("--no-scipy", dest="scipy", action="store_false",
+                    help="skip the SciPy path and the CLI start-up")  # fmt: skip
     args = ap.parse_args(argv)
     sys.path.insert(0, str(ROOT / "benchmarks"))
     from bench_simulate import _NUMPY_PATH
 
-    after = _child(CASE, [str(args.seconds)], ROOT / "src")
-    print(f"after : RTF {after['rtf_cpu']:.3f} (CPU {after['cpu_s']:.2f} s, "
-          f"{after['steps']} steps, {after['rejected']} rejected)", flush=True)  # fmt: skip
-    if args.before:
-        before = _child(CASE, [str(args.seconds)], args.before)
-        print(f"before: RTF {before['rtf_cpu']:.3f} (CPU {before['cpu_s']:.2f} s, "
-              f"{before['steps']} steps, {before['rejected']} rejected); after/before "
-              f"{after['rtf_cpu'] / before['rtf_cpu']:.2f}", flush=True)  # fmt: skip
+    ratios: list[float] = []
+    best = {"after": 0.0, "before": 0.0}
+    for k in range(max(1, args.rounds)):
+        after = _child(CASE, [str(args.seconds)], ROOT / "src")
+        best["after"] = max(best["after"], after["rtf_cpu"])
+        print(f"[{k + 1}] after : RTF {after['rtf_cpu']:.3f} (CPU {after['cpu_s']:.2f} s, "
+              f"{after['steps']} steps, {after['rejected']} rejected)", flush=True)  # fmt: skip
+        if args.before:
+            before = _child(CASE, [str(args.seconds)], args.before)
+            best["before"] = max(best["before"], before["rtf_cpu"])
+            ratios.append(after["rtf_cpu"] / before["rtf_cpu"])
+            print(f"[{k + 1}] before: RTF {before['rtf_cpu']:.3f} (CPU {before['cpu_s']:.2f} s, "
+                  f"{before['steps']} steps, {before['rejected']} rejected); after/before "
+                  f"{ratios[-1]:.2f}", flush=True)  # fmt: skip
+    if len(ratios) > 1:
+        each = ", ".join(f"{r:.2f}" for r in ratios)
+        print(f"after/before: median {statistics.median(ratios):.2f} of {len(ratios)} rounds "
+              f"({each}); best RTF {best['after']:.3f} / {best['before']:.3f} = "
+              f"{best['after'] / best['before']:.2f}", flush=True)  # fmt: skip
+    if not args.scipy:
+        return 0
     sp = _child(_NUMPY_PATH, [str(args.numpy_ms), "1e-4"], ROOT / "src",
                 env={"NUMBA_DISABLE_JIT": "1"})  # fmt: skip
     print(f"scipy : RTF {sp['rtf_cpu']:.2e} ({args.numpy_ms:g} ms window); compiled/scipy "

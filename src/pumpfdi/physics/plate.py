@@ -120,7 +120,9 @@ def plate_land_layout(
     bridge_right : ndarray
         Output, int: the region on the high-angle side. [-]
     bridge_rad : ndarray
-        Output: the bridge's angular length. [rad]
+        Output: the bridge's angular length. When ``bridge_rad`` has ``2 n`` and
+        ``bridge_left`` ``n`` more slots than :func:`max_bridges`, those serve as scratch (no
+        allocation per call: the prototype calls this once per right-hand side). [rad]
 
     Returns
     -------
@@ -154,9 +156,15 @@ def plate_land_layout(
     arc_a = slot_a_end_rad - slot_a_start_rad + groove_angle_rad
     arc_b = slot_b_end_rad - slot_b_start_rad + groove_angle_rad
     count = 0
-    lo_s = np.zeros(n_pistons)
-    hi_s = np.zeros(n_pistons)
-    who = np.zeros(n_pistons, dtype=np.int64)
+    nb = n_pistons + 2  # max_bridges
+    if bridge_rad.size >= nb + 2 * n_pistons and bridge_left.size >= nb + n_pistons:
+        lo_s = bridge_rad[nb : nb + n_pistons]
+        hi_s = bridge_rad[nb + n_pistons : nb + 2 * n_pistons]
+        who = bridge_left[nb : nb + n_pistons]
+    else:
+        lo_s = np.zeros(n_pistons)
+        hi_s = np.zeros(n_pistons)
+        who = np.zeros(n_pistons, dtype=np.int64)
     for zone in range(2):
         if zone == 0:
             d0 = slot_a_end_rad

@@ -213,20 +213,28 @@ def _plate_lands(
     every bridge. ``land = h^3 / (12 mu)``. Returns the changes of the port-A outflow, the
     port-B inflow and the case inflow (booked flows). [m3/s]"""
     nb_max = n + 2
-    arc = np.empty(n)
-    bl = np.empty(nb_max, dtype=np.int64)
-    br = np.empty(nb_max, dtype=np.int64)
-    bw = np.empty(nb_max)
+    # one float and one integer work array, sliced (an allocation per array and call was
+    # about a tenth of the integration time, benchmarks/RESULTS.md); the bridge-length and
+    # left-region arrays carry the layout's scratch in their tails (physics.plate)
+    nfb = nb_max + 2 * n
+    nib = nb_max + n
+    fw = np.empty(3 * (n + nfb))
+    iw = np.empty(2 * (nib + nb_max), dtype=np.int64)
+    arc = fw[:n]
+    bw = fw[n : n + nfb]
+    bl = iw[:nib]
+    br = iw[nib : nib + nb_max]
     args = (prm[L.SA0], prm[L.SA1], prm[L.SB0], prm[L.SB1], prm[L.GROOVE_ANG], prm[L.PORT_W])
     arc_a, arc_b, m = plate_land_layout(th, n, *args, arc, bl, br, bw)
     d = 1e-7  # rad: the layout is piecewise linear in the angle (kinks are step ends)
     if wj:
-        arc_p = np.empty(n)
-        arc_m = np.empty(n)
-        blp = np.empty(nb_max, dtype=np.int64)
-        brp = np.empty(nb_max, dtype=np.int64)
-        bwp = np.empty(nb_max)
-        bwm = np.empty(nb_max)
+        o = n + nfb
+        arc_p = fw[o : o + n]
+        arc_m = fw[o + n : o + 2 * n]
+        bwp = fw[o + 2 * n : o + 2 * n + nfb]
+        bwm = fw[o + 2 * n + nfb :]
+        blp = iw[nib + nb_max : 2 * nib + nb_max]
+        brp = iw[2 * nib + nb_max :]
         ap_, bp_, mp = plate_land_layout(th + d, n, *args, arc_p, blp, brp, bwp)
         am_, bm_, mm = plate_land_layout(th - d, n, *args, arc_m, blp, brp, bwm)
         same = mp == m and mm == m
@@ -399,15 +407,18 @@ def evaluate(
     ps = (pa, pb, pc, pacc)
     rs = (r_a, r_b, r_c, r_acc)
     sl = (s_a, s_b, s_c, s_acc)
-    rr = np.empty(n)  # chamber density ratios
-    ss = np.empty(n)  # chamber density-ratio slopes
+    work = np.zeros(6 * n)  # one allocation per call, sliced (see _plate_lands)
+    rr = work[:n]  # chamber density ratios
+    ss = work[n : 2 * n]  # chamber density-ratio slopes
     need_tq = drive == L.DRIVE_TORQUE or out.size >= L.N_OUT
-    kfs = np.zeros(n)  # torque-drive Jacobian: d f_ax / d p and f_ax per piston
-    fas = np.zeros(n)
+    kfs = work[2 * n : 3 * n]  # torque-drive Jacobian: d f_ax / d p and f_ax per piston
+    fas = work[3 * n : 4 * n]
+    sins = work[4 * n : 5 * n]  # sin of each chamber's angle and its eccentricity ratio
+    eccs = work[5 * n :]  # (computed once in _chamber_flows, used by the later sub-models)
 
     # ---------------------------------------------------------------- the sub-models
     q_a, q_b, q_leak = _chamber_flows(
-        th, om, y, model, rho, mu, k0t, nodes, ps, rs, sl, rr, ss, dy, jac, wj
+        th, om, y, model, rho, mu, k0t, nodes, ps, rs, sl, rr, ss, sins, eccs, dy, jac, wj
     )
     # valve-plate lands (sub-models 3 and 5): the kidney ring partitioned into slot regions,
     # the chamber ports' parts outside the slots and the bridges between them (physics.plate,
@@ -417,9 +428,9 @@ def evaluate(
     q_a += dqa
     q_b += dqb
     q_leak += dql
-    _chamber_pressures(th, om, y, model, k0t, rr, dy, jac, wj)
+    _chamber_pressures(th, om, y, model, k0t, rr, sins, dy, jac, wj)
     torque, dtq_dom, f_clamp, f_ax_sum, f_rx, f_ry = _piston_forces(
-        th, om, y, model, mu, pc, i_pc, i_vb, need_tq, kfs, fas, jac, wj
+        th, om, y, model, mu, pc, i_pc, i_vb, need_tq, sins, eccs, kfs, fas, jac, wj
     )
     q_ca = _valves(prm, ports, rho, nodes, ps, rs, sl, dy, jac, wj)
     act_a, act_b, vol_a, vol_b = _load(t, y, model, rho, nodes, ps, rs, sl, dy, jac, wj)
@@ -461,6 +472,8 @@ def _chamber_flows(
     sl: tuple[float, float, float, float],
     rr: np.ndarray,
     ss: np.ndarray,
+    sins: np.ndarray,
+    eccs: np.ndarray,
     dy: np.ndarray,
     jac: np.ndarray,
     wj: bool,
@@ -468,8 +481,9 @@ def _chamber_flows(
     """Kinematics and the chambers' flows (sub-models 1-2): chamber <-> port A/B through the
     kidney slots (orifice law, ``002`` eq. 17, opening area vs. angle) and chamber -> case
     through the eccentric annular piston gap (``003`` eq. 3, Poiseuille + Couette). Fills the
-    chamber density ratios ``rr`` and their slopes ``ss``. Returns the port-A outflow, the
-    port-B inflow and the gap leakage (booked flows). [m3/s]"""
+    chamber density ratios ``rr`` and their slopes ``ss``, the sines of the chamber angles
+    ``sins`` and the piston eccentricity ratios ``eccs`` (used by the later sub-models).
+    Returns the port-A outflow, the port-B inflow and the gap leakage (booked flows). [m3/s]"""
     prm = model.prm
     clr = model.clr
     ecc = model.ecc
@@ -494,11 +508,12 @@ def _chamber_flows(
         p = y[r]
         phi = th + step * i
         s = math.sin(phi)
+        sins[i] = s
         # kidney slots (physics kernel; angle derivative by central difference)
         aa, daa = _slot(phi, prm[L.SA0], prm[L.SA1], prm, wj)
         ab, dab = _slot(phi, prm[L.SB0], prm[L.SB1], prm, wj)
-        qa_i, ga, qaa = _orifice(aa, p - pa, rho, cdslot, dpl)
-        qb_i, gb, qbb = _orifice(ab, p - pb, rho, cdslot, dpl)
+        qa_i, ga, qaa = _orifice_at(aa, daa, p - pa, rho, cdslot, dpl, wj)
+        qb_i, gb, qbb = _orifice_at(ab, dab, p - pb, rho, cdslot, dpl, wj)
         ri = _rho_ratio(p, k0t, prm)
         rr[i] = ri
         si_ = _rslope(ri, p, k0t, prm)
@@ -510,6 +525,7 @@ def _chamber_flows(
         e = piston_eccentricity_ratio(
             om, prm[L.M_PISTON], prm[L.PITCH_R], ecc[i], prm[L.ECC_MAX], f_ref
         )
+        eccs[i] = e
         v_in = a * om * s  # piston velocity into the bore (chamber shrinking)
         g_gap = annular_gap_conductance_m3_s_pa(rp, h0, e, lgap, mu)
         q_gap = annular_gap_leakage_m3_s(p - pc, -v_in, rp, h0, e, lgap, mu)
@@ -535,6 +551,7 @@ def _chamber_pressures(
     model: CompiledModel,
     k0t: float,
     rr: np.ndarray,
+    sins: np.ndarray,
     dy: np.ndarray,
     jac: np.ndarray,
     wj: bool,
@@ -553,7 +570,7 @@ def _chamber_pressures(
         p = y[r]
         ri = rr[i]
         phi = th + step * i
-        s = math.sin(phi)
+        s = sins[i]  # math.sin(phi), from _chamber_flows
         c = math.cos(phi)
         vol = prm[L.V_DEAD] + ap * a * (1.0 + c)
         vrate = -ap * a * om * s
@@ -587,6 +604,8 @@ def _piston_forces(
     i_pc: int,
     i_vb: int,
     need_tq: bool,
+    sins: np.ndarray,
+    eccs: np.ndarray,
     kfs: np.ndarray,
     fas: np.ndarray,
     jac: np.ndarray,
@@ -625,12 +644,10 @@ def _piston_forces(
         f_clamp += chamber_pressure_force_n(p, pc, ap, prm[L.A_HOLE])
         if need_tq:
             phi = th + step * i
-            s = math.sin(phi)
+            s = sins[i]  # sin(phi) and the eccentricity ratio, from _chamber_flows
             c = math.cos(phi)
             h0 = clr[i]
-            e = piston_eccentricity_ratio(
-                om, prm[L.M_PISTON], prm[L.PITCH_R], ecc[i], prm[L.ECC_MAX], f_ref
-            )
+            e = eccs[i]
             v_in = a * om * s
             arm = a * s
             f_ax = dpc * (ap + math.pi * rp * h0)
@@ -841,7 +858,7 @@ def _node_pressures(
     bc = _beta(pc, k0t, prm)
     cap_c = prm[L.V_CASE] / bc
     # accumulator: polytropic gas volume, empty below the precharge (smooth)
-    cap_acc = _cap_acc(pacc, k0t, prm)
+    cap_acc = 1.0 if ports else _cap_acc(pacc, k0t, prm)  # ports: a held reservoir, unused
     net_c = dy[i_pc]
     net_acc = dy[i_acc]
     dy[i_pc] = net_c / r_c / cap_c
@@ -1181,6 +1198,21 @@ def _orifice(
     g: float = orifice_flow_slope_m3_s_pa(area, dp, rho, cd, dpl)
     qa: float = orifice_flow_m3_s(1.0, dp, rho, cd, dpl)
     return q, g, qa
+
+
+@njit(cache=True, inline="always")
+def _orifice_at(
+    area: float, darea: float, dp: float, rho: float, cd: float, dpl: float, wj: bool
+) -> tuple[float, float, float]:
+    """:func:`_orifice` where only what is used is evaluated: no flow through a closed slot
+    (``area = 0`` with no slope: the law is linear in the area, so every term is zero), and
+    the slopes only for the Jacobian. [m3/s], [m3/(s Pa)], [m/s]"""
+    if area == 0.0 and darea == 0.0:
+        return 0.0, 0.0, 0.0
+    if not wj:
+        q: float = orifice_flow_m3_s(area, dp, rho, cd, dpl)
+        return q, 0.0, 0.0
+    return _orifice(area, dp, rho, cd, dpl)
 
 
 @njit(cache=True, inline="always")

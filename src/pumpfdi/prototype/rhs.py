@@ -713,16 +713,16 @@ def _valves(
     if not ports:
         crk = prm[L.CV_CRACK]
         ful = prm[L.CV_FULL]
-        q1, g1, x1 = _check(pacc - pa, crk, ful, prm[L.CV_AREA], prm[L.CV_LEAK_A], rho, cd, dpl)
+        q1, g1, x1 = _check(pacc - pa, crk, ful, prm[L.CV_AREA], prm[L.CV_LEAK_A], rho, cd, dpl, wj)
         _flow(dy, jac, wj, i_acc, na, q1, g1 + x1, -1, 0.0, r_acc, r_a, s_acc, s_a)
-        q2, g2, x2 = _check(pacc - pb, crk, ful, prm[L.CV_AREA], prm[L.CV_LEAK_B], rho, cd, dpl)
+        q2, g2, x2 = _check(pacc - pb, crk, ful, prm[L.CV_AREA], prm[L.CV_LEAK_B], rho, cd, dpl, wj)
         _flow(dy, jac, wj, i_acc, nb, q2, g2 + x2, -1, 0.0, r_acc, r_b, s_acc, s_b)
         # relief valves: the setting is an absolute line pressure (schema), outlet to charge
         rset = prm[L.RV_SET]
         rful = rset + prm[L.RV_FULL]
-        q3, g3, x3 = _relief(pa, pacc, rset, rful, prm[L.RV_AREA], rho, cd, dpl)
+        q3, g3, x3 = _relief(pa, pacc, rset, rful, prm[L.RV_AREA], rho, cd, dpl, wj)
         _flow(dy, jac, wj, na, i_acc, q3, g3, na, x3, r_a, r_acc, s_a, s_acc)
-        q4, g4, x4 = _relief(pb, pacc, rset, rful, prm[L.RV_AREA], rho, cd, dpl)
+        q4, g4, x4 = _relief(pb, pacc, rset, rful, prm[L.RV_AREA], rho, cd, dpl, wj)
         _flow(dy, jac, wj, nb, i_acc, q4, g4, nb, x4, r_b, r_acc, s_b, s_acc)
     return q_ca
 
@@ -1136,12 +1136,17 @@ def _check(
     rho: float,
     cd: float,
     dpl: float,
+    wj: bool,
 ) -> tuple[float, float, float]:
     """Re-feeding check valve (physics.components opening and area, orifice law): flow and
     its derivatives w.r.t. the flow pressure difference and the opening pressure difference
-    (central difference of the opening). [m3/s], [m3/(s Pa)], [m3/(s Pa)]"""
+    (central difference of the opening; only for the Jacobian, ``wj``, else zeros). [m3/s],
+    [m3/(s Pa)], [m3/(s Pa)]"""
     w = 0.25 * (full - crack)
     a = check_valve_area_m2(check_valve_opening(dp, crack, full, w), area, leak)
+    if not wj:
+        q0: float = orifice_flow_m3_s(a, dp, rho, cd, dpl)
+        return q0, 0.0, 0.0
     q, dq, dqa = _orifice(a, dp, rho, cd, dpl)
     d = 1e-3 * (full - crack)
     up = check_valve_area_m2(check_valve_opening(dp + d, crack, full, w), area, leak)
@@ -1159,12 +1164,16 @@ def _relief(
     rho: float,
     cd: float,
     dpl: float,
+    wj: bool,
 ) -> tuple[float, float, float]:
     """Relief valve on an absolute setting (physics.components opening, orifice law) to an
-    outlet at ``p_out``: flow, d q / d(p - p_out), d q / d p through the opening. [m3/s],
-    [m3/(s Pa)], [m3/(s Pa)]"""
+    outlet at ``p_out``: flow, d q / d(p - p_out), d q / d p through the opening (the slopes
+    only for the Jacobian, ``wj``, else zeros). [m3/s], [m3/(s Pa)], [m3/(s Pa)]"""
     w = 0.25 * (full - setting)
     a = area * relief_valve_opening(p, 0.0, setting, full, w)
+    if not wj:
+        q0: float = orifice_flow_m3_s(a, p - p_out, rho, cd, dpl)
+        return q0, 0.0, 0.0
     q, dq, dqa = _orifice(a, p - p_out, rho, cd, dpl)
     d = 1e-3 * (full - setting)
     up = area * relief_valve_opening(p + d, 0.0, setting, full, w)

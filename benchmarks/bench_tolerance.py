@@ -96,8 +96,13 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--only", default="", help="run the cases whose name contains this")
     ap.add_argument("--pressure-scale-pa", type=float, help="SolverSettings.pressure_scale_pa")
     ap.add_argument("--rtol", type=float, help="SolverSettings.rtol of the runs under test")
+    ap.add_argument("--set", action="append", default=[], metavar="NAME=VALUE",
+                    help="any other SolverSettings field of the runs under test")  # fmt: skip
     args = ap.parse_args(argv)
-    kw = {}
+    kw: dict[str, object] = {}
+    for item in args.set:
+        key, _, value = item.partition("=")
+        kw[key] = value.lower() == "true" if value.lower() in ("true", "false") else float(value)
     if args.pressure_scale_pa:
         kw["pressure_scale_pa"] = args.pressure_scale_pa
     if args.rtol:

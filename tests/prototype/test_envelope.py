@@ -49,6 +49,8 @@ def test_api_operating_point_refused(kwargs):
 def test_solver_settings_validated():
     with pytest.raises(ConfigError, match="rtol"):
         SolverSettings(rtol=1.0)
+    with pytest.raises(ConfigError, match="chamber_difference_factor"):
+        SolverSettings(chamber_difference_factor=-1.0)
 
 
 def test_runaway_stops_with_quantity_and_time():
@@ -64,8 +66,9 @@ def test_runaway_stops_with_quantity_and_time():
 
 def test_step_cap_says_why():
     with pytest.raises(SimulationError, match=r"after \d+ steps .*max_steps_per_s.*limited by"):
-        # 0.05 s at 10366 rpm needs ~1.5e4 steps; the cap is max(1e4, 1e3 x 0.05)
-        pumpfdi.simulate("eha-mbd7", duration_s=0.05, sensors="ideal", antialias=0,
+        # 0.1 s at 10366 rpm needs ~1.7e4 step attempts (benchmarks/RESULTS.md, "Real-time
+        # factor"); the cap is max(1e4, 1e3 x 0.1)
+        pumpfdi.simulate("eha-mbd7", duration_s=0.1, sensors="ideal", antialias=0,
                          solver=SolverSettings(max_steps_per_s=1e3))  # fmt: skip
 
 

@@ -15,6 +15,7 @@ import math
 
 import pytest
 
+import pumpfdi
 from tests.prototype._tolerance import Case, compare, run_case
 
 RPM = math.pi / 30.0
@@ -22,6 +23,9 @@ CASES = [
     Case("preflight 30 degC", kwargs=(("temp_k", 303.15),)),
     Case("preflight 60 degC", kwargs=(("temp_k", 333.15),)),
     Case("preflight piston_bore_wear=1", faults=(("piston_bore_wear", 1.0),)),
+    # failed on main before the chamber-difference tolerance (q_a_ripple 0.293 vs 0.154: port
+    # flow noise of the wide-open chambers at 84 bar); 0.31 of allowed with it (RESULTS.md)
+    Case("preflight piston_bore_wear_all=1", faults=(("piston_bore_wear_all", 1.0),)),
     Case("preflight distribution_plate_wear=1", faults=(("distribution_plate_wear", 1.0),)),
     Case(
         "constant 2% air",
@@ -59,3 +63,18 @@ def test_mass_balance_check_is_recorded():
     # displacement flow: the sampled outputs are consistent with the integrated states to
     # 0.5 % (measured ~1e-4; issue 10 item 2 reported 0.47 L/min = 1.5 % on swash-10 before)
     assert abs(mb) < 5e-3, mb
+
+
+def test_chamber_difference_tolerance_saves_steps():
+    # The chamber-difference error scale (SolverSettings.chamber_difference_factor) exists to
+    # cut the steps of the chambers crossing the dead zone; measured 1.47x fewer step attempts
+    # on this case at 0.1 s (benchmarks/RESULTS.md, "Real-time factor"), asserted > 1.2x. Its
+    # accuracy is what the tolerance cases above check.
+    from pumpfdi.prototype import SolverSettings
+
+    kw = dict(duration_s=0.03, sensors="ideal", antialias=0)
+    new = pumpfdi.simulate("eha-mbd7", "constant", **kw).meta["solver_stats"]
+    old = pumpfdi.simulate("eha-mbd7", "constant", solver=SolverSettings(
+        chamber_difference_factor=0.0), **kw).meta["solver_stats"]  # fmt: skip
+    attempts = (old["steps"] + old["rejected"]) / (new["steps"] + new["rejected"])
+    assert attempts > 1.2, (old, new)

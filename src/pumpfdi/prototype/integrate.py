@@ -98,6 +98,12 @@ class Stepper(NamedTuple):
         Diagonal coefficient of the method. [-]
     limits : ndarray
         ``[max steps, max |speed|, max |pressure|]``. [-], [rad/s], [Pa]
+    diff_ref : ndarray
+        Int, shape ``(n_states, 2)``: two reference states per state (a chamber's two ports;
+        unused where ``diff_rtol`` is 0). [-]
+    diff_rtol : ndarray
+        Relative tolerance on each state's distance to the nearer of its references, applied
+        where the state is not stiff over the step (:func:`integrate`). [-]
     """
 
     rtol: np.ndarray
@@ -112,6 +118,8 @@ class Stepper(NamedTuple):
     stage_t: np.ndarray
     gamma: float
     limits: np.ndarray
+    diff_ref: np.ndarray
+    diff_rtol: np.ndarray
 
 
 def stepper(
@@ -121,10 +129,17 @@ def stepper(
     max_angle_step: float,
     kinks: np.ndarray,
     limits: np.ndarray,
+    diff_ref: np.ndarray | None = None,
+    diff_rtol: np.ndarray | None = None,
 ) -> Stepper:
-    """A :class:`Stepper` with the ROS34PW2 coefficients of this module."""
+    """A :class:`Stepper` with the ROS34PW2 coefficients of this module (no difference
+    tolerance unless ``diff_ref`` and ``diff_rtol`` are given)."""
+    if diff_ref is None or diff_rtol is None:
+        diff_ref = np.full((rtol.size, 2), -1, dtype=np.int64)
+        diff_rtol = np.zeros(rtol.size)
     return Stepper(rtol, atol, float(h_max), float(max_angle_step), kinks, TA, TC, TM, TE,
-                   STAGE_T, float(GAMMA), limits)  # fmt: skip
+                   STAGE_T, float(GAMMA), limits, np.ascontiguousarray(diff_ref, np.int64),
+                   np.ascontiguousarray(diff_rtol, np.float64))  # fmt: skip
 
 
 @njit(cache=True)
@@ -338,6 +353,8 @@ def integrate(
     stage_t = cfg.stage_t
     gamma = cfg.gamma
     limits = cfg.limits
+    diff_ref = cfg.diff_ref
+    diff_rtol = cfg.diff_rtol
     clr = model.clr
     ns = y.size
     s = coef_m.size
@@ -360,6 +377,7 @@ def integrate(
     fi = np.empty(ns)
     rhs = np.empty(ns)
     ynew = np.empty(ns)
+    ev = np.empty(ns)  # embedded error estimate of the step
     yprev = y.copy()
     fprev = np.empty(ns)
     sprev = np.empty(ns)  # |J_ii| at the previous / current accepted point (dense output)
@@ -455,9 +473,25 @@ def integrate(
                     yn += coef_m[j] * u[j, i]
                     ei += coef_e[j] * u[j, i]
                 ynew[i] = yn
+                ev[i] = ei
                 if not math.isfinite(yn):
                     finite = False
+            for i in range(ns):  # after the loop above: the norm reads other states' ynew
+                yn = ynew[i]
+                ei = ev[i]
                 sc = atol[i] + rtol[i] * max(abs(y[i]), abs(yn))
+                if diff_rtol[i] > 0.0:
+                    # distance to the nearer reference (a chamber: to the nearer port), at most
+                    # half the references' own difference (a diverging state must not loosen
+                    # its own tolerance), weighted by 1 / (1 + |J_ii| h): it acts only where the
+                    # state is not stiff over the step (a chamber crossing the dead zone; for a
+                    # chamber open to a slot the looser scale let the step go unstable, measured)
+                    r0 = diff_ref[i, 0]
+                    r1 = diff_ref[i, 1]
+                    d0 = min(abs(y[i] - y[r0]), abs(y[i] - y[r1]), 0.5 * abs(y[r0] - y[r1]))
+                    d1 = min(abs(yn - ynew[r0]), abs(yn - ynew[r1]),
+                             0.5 * abs(ynew[r0] - ynew[r1]))  # fmt: skip
+                    sc += diff_rtol[i] * max(d0, d1) / (1.0 + snow[i] * hh)
                 ri = (ei / sc) ** 2
                 err += ri
                 if ri > emax:

@@ -61,6 +61,14 @@ class SolverSettings:
     150 bar and rtol 1e-4) allowed flow errors of 5-20 % and made the indicators depend on the
     tolerance (issue 10, item 2). The other states are scaled by their range.
 
+    A chamber's flows are set by its pressure difference to the port it is connected to, so
+    its error scale also grows with that difference: by ``chamber_difference_factor x rtol``
+    times its distance to the nearer port pressure (at most half the port difference), where
+    the chamber is not stiff over the step (the weight ``1 / (1 + |J_ii| h)``): a chamber
+    crossing the dead zone between the kidneys, going 100 bar in a few degrees, is then held
+    to the flow accuracy its 10-100 bar difference needs rather than to 100 Pa, which set
+    the step count (benchmarks/RESULTS.md, "Real-time factor").
+
     Attributes
     ----------
     rtol : float
@@ -79,6 +87,10 @@ class SolverSettings:
     envelope_factor : float
         The run stops with a :class:`~pumpfdi.errors.SimulationError` when the shaft speed or a
         pressure exceeds this multiple of the set's rated maximum. [-]
+    chamber_difference_factor : float
+        Relative tolerance, in units of ``rtol``, on each chamber's pressure difference to the
+        nearer port where the chamber is not stiff over the step; 0 gives the purely absolute
+        pressure tolerance. [-]
     """
 
     rtol: float = 1e-4
@@ -87,6 +99,7 @@ class SolverSettings:
     max_port_fraction: float = 0.5
     max_steps_per_s: float = 5e6
     envelope_factor: float = 2.0
+    chamber_difference_factor: float = 30.0
 
     def __post_init__(self) -> None:
         checks = {
@@ -96,6 +109,7 @@ class SolverSettings:
             "max_port_fraction": (self.max_port_fraction, 1e-3, 10.0),
             "max_steps_per_s": (self.max_steps_per_s, 1e3, 1e10),
             "envelope_factor": (self.envelope_factor, 1.0, 100.0),
+            "chamber_difference_factor": (self.chamber_difference_factor, 0.0, 1e4),
         }
         for name, (value, lo, hi) in checks.items():
             if not (math.isfinite(value) and lo <= value <= hi):
@@ -134,6 +148,19 @@ class SolverSettings:
         a[i_xr] = self.rtol * 1e-3
         a[i_vr] = self.rtol * 1e-2
         return a, r
+
+    def difference_tolerances(self, n: int) -> tuple[np.ndarray, np.ndarray]:
+        """Reference states and relative tolerance of the chamber-difference error scale
+        (:func:`pumpfdi.prototype.integrate.integrate`): each chamber refers to the two port
+        states. [-], [-]"""
+        i_pa, i_pb = L.offsets(n)[:2]
+        ns = L.n_states(n)
+        ref = np.full((ns, 2), -1, dtype=np.int64)
+        rel = np.zeros(ns)
+        ref[L.P0 : L.P0 + n, 0] = i_pa
+        ref[L.P0 : L.P0 + n, 1] = i_pb
+        rel[L.P0 : L.P0 + n] = self.chamber_difference_factor * self.rtol
+        return ref, rel
 
     def atol(self, n: int) -> np.ndarray:
         """Absolute tolerance per state (SI). [state units]"""
@@ -448,7 +475,9 @@ def _integrate(
     kinks = slot_kinks_rad(pump)
     atol, rtol = settings.tolerances(n)
     max_angle = settings.max_port_fraction * pump.geometry.port_width_rad
-    cfg = ig.stepper(rtol, atol, settings.max_step_s, max_angle, kinks, limits)
+    diff_ref, diff_rtol = settings.difference_tolerances(n)
+    cfg = ig.stepper(rtol, atol, settings.max_step_s, max_angle, kinks, limits, diff_ref,
+                     diff_rtol)  # fmt: skip
     # sample 0: the initial state
     from pumpfdi.prototype.rhs import evaluate
 

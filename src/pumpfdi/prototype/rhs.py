@@ -407,14 +407,25 @@ def evaluate(
     ps = (pa, pb, pc, pacc)
     rs = (r_a, r_b, r_c, r_acc)
     sl = (s_a, s_b, s_c, s_acc)
-    work = np.zeros(6 * n)  # one allocation per call, sliced (see _plate_lands)
+    work = np.zeros(7 * n)  # one allocation per call, sliced (see _plate_lands)
     rr = work[:n]  # chamber density ratios
     ss = work[n : 2 * n]  # chamber density-ratio slopes
     need_tq = drive == L.DRIVE_TORQUE or out.size >= L.N_OUT
     kfs = work[2 * n : 3 * n]  # torque-drive Jacobian: d f_ax / d p and f_ax per piston
     fas = work[3 * n : 4 * n]
-    sins = work[4 * n : 5 * n]  # sin of each chamber's angle and its eccentricity ratio
-    eccs = work[5 * n :]  # (computed once in _chamber_flows, used by the later sub-models)
+    sins = work[4 * n : 5 * n]  # sin and cos of each chamber's angle (below) and its piston
+    coss = work[6 * n :]  # eccentricity ratio (_chamber_flows), used by several sub-models
+    eccs = work[5 * n : 6 * n]
+    # sin and cos of every chamber angle th + i 2 pi / n by the rotation recurrence (two
+    # trigonometric pairs per call instead of one per chamber and sub-model)
+    sn = math.sin(th)
+    cn = math.cos(th)
+    sd = math.sin(TWO_PI / n)
+    cd = math.cos(TWO_PI / n)
+    for i in range(n):
+        sins[i] = sn
+        coss[i] = cn
+        sn, cn = sn * cd + cn * sd, cn * cd - sn * sd
 
     # ---------------------------------------------------------------- the sub-models
     q_a, q_b, q_leak = _chamber_flows(
@@ -428,9 +439,9 @@ def evaluate(
     q_a += dqa
     q_b += dqb
     q_leak += dql
-    _chamber_pressures(th, om, y, model, k0t, rr, sins, dy, jac, wj)
+    _chamber_pressures(th, om, y, model, k0t, rr, sins, coss, dy, jac, wj)
     torque, dtq_dom, f_clamp, f_ax_sum, f_rx, f_ry = _piston_forces(
-        th, om, y, model, mu, pc, i_pc, i_vb, need_tq, sins, eccs, kfs, fas, jac, wj
+        th, om, y, model, mu, pc, i_pc, i_vb, need_tq, sins, coss, eccs, kfs, fas, jac, wj
     )
     q_ca = _valves(prm, ports, rho, nodes, ps, rs, sl, dy, jac, wj)
     act_a, act_b, vol_a, vol_b = _load(t, y, model, rho, nodes, ps, rs, sl, dy, jac, wj)
@@ -481,8 +492,8 @@ def _chamber_flows(
     """Kinematics and the chambers' flows (sub-models 1-2): chamber <-> port A/B through the
     kidney slots (orifice law, ``002`` eq. 17, opening area vs. angle) and chamber -> case
     through the eccentric annular piston gap (``003`` eq. 3, Poiseuille + Couette). Fills the
-    chamber density ratios ``rr`` and their slopes ``ss``, the sines of the chamber angles
-    ``sins`` and the piston eccentricity ratios ``eccs`` (used by the later sub-models).
+    chamber density ratios ``rr`` and their slopes ``ss`` and the piston eccentricity ratios
+    ``eccs`` (used by the later sub-models); reads the chamber angles' sines ``sins``.
     Returns the port-A outflow, the port-B inflow and the gap leakage (booked flows). [m3/s]"""
     prm = model.prm
     clr = model.clr
@@ -507,8 +518,7 @@ def _chamber_flows(
         r = L.P0 + i
         p = y[r]
         phi = th + step * i
-        s = math.sin(phi)
-        sins[i] = s
+        s = sins[i]
         # kidney slots (physics kernel; angle derivative by central difference)
         aa, daa = _slot(phi, prm[L.SA0], prm[L.SA1], prm, wj)
         ab, dab = _slot(phi, prm[L.SB0], prm[L.SB1], prm, wj)
@@ -552,6 +562,7 @@ def _chamber_pressures(
     k0t: float,
     rr: np.ndarray,
     sins: np.ndarray,
+    coss: np.ndarray,
     dy: np.ndarray,
     jac: np.ndarray,
     wj: bool,
@@ -564,14 +575,12 @@ def _chamber_pressures(
     n = model.clr.size
     ap = prm[L.A_P]
     a = prm[L.STROKE]
-    step = TWO_PI / n
     for i in range(n):
         r = L.P0 + i
         p = y[r]
         ri = rr[i]
-        phi = th + step * i
-        s = sins[i]  # math.sin(phi), from _chamber_flows
-        c = math.cos(phi)
+        s = sins[i]  # sin and cos of the chamber angle th + i 2 pi / n (evaluate)
+        c = coss[i]
         vol = prm[L.V_DEAD] + ap * a * (1.0 + c)
         vrate = -ap * a * om * s
         # volume change and capacitance
@@ -605,6 +614,7 @@ def _piston_forces(
     i_vb: int,
     need_tq: bool,
     sins: np.ndarray,
+    coss: np.ndarray,
     eccs: np.ndarray,
     kfs: np.ndarray,
     fas: np.ndarray,
@@ -633,7 +643,6 @@ def _piston_forces(
     f_ax_sum = 0.0
     f_rx = 0.0
     f_ry = 0.0
-    step = TWO_PI / n
     f_ref = prm[L.M_PISTON] * prm[L.PITCH_R] * prm[L.ECC_WREF] ** 2
     for i in range(n):
         r = L.P0 + i
@@ -643,9 +652,8 @@ def _piston_forces(
         dpc = p - pc
         f_clamp += chamber_pressure_force_n(p, pc, ap, prm[L.A_HOLE])
         if need_tq:
-            phi = th + step * i
-            s = sins[i]  # sin(phi) and the eccentricity ratio, from _chamber_flows
-            c = math.cos(phi)
+            s = sins[i]  # sin, cos (evaluate) and the eccentricity ratio (_chamber_flows)
+            c = coss[i]
             h0 = clr[i]
             e = eccs[i]
             v_in = a * om * s

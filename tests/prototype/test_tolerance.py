@@ -81,12 +81,17 @@ def test_mass_balance_check_is_recorded():
 def test_pressure_scale_follows_the_port_pressures():
     # ports load: 0.1 of the largest prescribed |p_a - p_b|, within [1e5, 1e6] Pa
     # (SolverSettings docstring); recorded in the Run's solver metadata
-    low = run_case(Case("lp", profile="constant", kwargs=(("p_a_pa", 20e5), ("p_b_pa", 2e5),
-                                                          ("duration_s", 0.002))), None)
+    low = run_case(
+        Case(
+            "lp",
+            profile="constant",
+            kwargs=(("p_a_pa", 20e5), ("p_b_pa", 2e5), ("duration_s", 0.002)),
+        ),
+        None,
+    )
     high = run_case(Case("hp", profile="constant", kwargs=(("duration_s", 0.002),)), None)
     assert low.meta["solver"]["pressure_scale_pa"] == pytest.approx(1.8e5)
     assert high.meta["solver"]["pressure_scale_pa"] == pytest.approx(1e6)  # 153/50 bar: capped
-
 
 
 def test_chamber_difference_tolerance_saves_steps():

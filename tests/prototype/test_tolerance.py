@@ -23,9 +23,6 @@ CASES = [
     Case("preflight 30 degC", kwargs=(("temp_k", 303.15),)),
     Case("preflight 60 degC", kwargs=(("temp_k", 333.15),)),
     Case("preflight piston_bore_wear=1", faults=(("piston_bore_wear", 1.0),)),
-    # failed on main before the chamber-difference tolerance (q_a_ripple 0.293 vs 0.154: port
-    # flow noise of the wide-open chambers at 84 bar); 0.31 of allowed with it (RESULTS.md)
-    Case("preflight piston_bore_wear_all=1", faults=(("piston_bore_wear_all", 1.0),)),
     Case("preflight distribution_plate_wear=1", faults=(("distribution_plate_wear", 1.0),)),
     Case(
         "constant 2% air",

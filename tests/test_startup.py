@@ -11,6 +11,7 @@ from __future__ import annotations
 import json
 import subprocess
 import sys
+from pathlib import Path
 
 import pytest
 
@@ -119,19 +120,43 @@ def test_version_option(capsys: pytest.CaptureFixture[str]) -> None:
 
 @pytest.mark.slow
 def test_simulate_command_loads_only_what_it_needs() -> None:
-    # the run itself: numba, pandas and pydantic are needed; scipy.signal (0.7 s CPU) is not
-    # (the anti-aliasing filter is pumpfdi.analysis.decimate), nor any other verb's back end
+    # the run itself: numba and pydantic are needed; pandas and pyarrow are not (the Run keeps
+    # the simulated channels as arrays until a table is asked for: 0.3-0.4 s of CPU), nor
+    # scipy.signal (0.7 s; the anti-aliasing filter is pumpfdi.analysis.decimate), nor any
+    # other verb's back end
     code = (
         "from pumpfdi.cli import main\n"
         "assert main(['simulate', '--duration-s', '0.002', '--quiet']) == 0\n"
     )
     mods = _modules(code)
-    assert {"numba", "pandas", "pumpfdi.prototype.integrate"} <= mods
+    assert {"numba", "pydantic", "pumpfdi.prototype.integrate", "pumpfdi.run"} <= mods
     unneeded = {
-        "scipy.signal", "scipy.stats", "scipy.integrate", "sklearn", "matplotlib", "fastapi",
-        "sqlalchemy", "asammdf", "cantools", "dask", "pumpfdi.signatures", "pumpfdi.diagnosis",
-        "pumpfdi.vibro", "pumpfdi.replay", "pumpfdi.service",
+        "pandas", "pyarrow", "scipy.signal", "scipy.stats", "scipy.integrate", "sklearn",
+        "matplotlib", "fastapi", "sqlalchemy", "asammdf", "cantools", "dask",
+        "pumpfdi.signatures", "pumpfdi.diagnosis", "pumpfdi.vibro", "pumpfdi.replay",
+        "pumpfdi.service",
     }  # fmt: skip
     assert sorted(unneeded & mods) == []
     commands = {m for m in mods if m.startswith("pumpfdi.commands.")} - {_ARGTYPES}
     assert commands == {"pumpfdi.commands.simulate"}
+
+
+@pytest.mark.slow
+def test_simulate_to_parquet_and_summary_need_no_pandas(tmp_path: Path) -> None:
+    # the usual command: the summary line and the Parquet file (written through pyarrow from
+    # the arrays, byte-identical to the pandas path: tests/test_run.py); a CSV needs pandas
+    out = tmp_path / "run.parquet"
+    code = (
+        "from pumpfdi.cli import main\n"
+        "import contextlib, io\n"
+        "buf = io.StringIO()\n"
+        "with contextlib.redirect_stdout(buf):\n"
+        f"    assert main(['simulate', '--duration-s', '0.002', '--out', {str(out)!r}]) == 0\n"
+        "assert 'mean p_a' in buf.getvalue(), buf.getvalue()\n"
+    )
+    mods = _modules(code)
+    assert "pyarrow.parquet" in mods
+    assert "pandas" not in mods
+    from pumpfdi.run import Run
+
+    assert Run.read_parquet(out).channels[:2] == ["shaft_angle_rad", "shaft_speed_rad_s"]

@@ -13,18 +13,21 @@ from __future__ import annotations
 import json
 import math
 import re
+import threading
 from collections.abc import Mapping
-from dataclasses import dataclass, field
+from dataclasses import FrozenInstanceError
 from os import PathLike
 from pathlib import Path
-from typing import Any, Final
+from typing import TYPE_CHECKING, Any, Final
 
 import numpy as np
-import pandas as pd
+import numpy.typing as npt
 
-from pumpfdi._version import __version__
 from pumpfdi.atomic import atomic_output
 from pumpfdi.errors import InputError, PumpfdiError, where
+
+if TYPE_CHECKING:  # pandas is imported where a table is built (0.3-0.4 s of start-up)
+    import pandas as pd
 
 #: Canonical channel -> (SI unit, meaning). DESIGN.md is the nomenclature.
 CHANNELS: Final[dict[str, tuple[str, str]]] = {
@@ -52,6 +55,7 @@ CHANNEL_PATTERNS: Final[dict[str, tuple[str, str]]] = {
 
 _PATTERNS: Final = [(re.compile(rf"^{p}$"), v) for p, v in CHANNEL_PATTERNS.items()]
 _META_KEY: Final = b"pumpfdi"
+_BUILD_LOCK: Final = threading.Lock()  # one thread builds a Run's pandas table
 
 
 def channel_unit(name: str) -> str:
@@ -122,9 +126,16 @@ def _jsonable(value: Any) -> Any:
     return value
 
 
-@dataclass(frozen=True)
 class Run:
     """Canonical-channel time series plus metadata.
+
+    Immutable, like a frozen dataclass of ``data``, ``meta`` and ``truth``. A Run made by
+    :meth:`from_columns` (the simulator's) holds its channels as NumPy arrays and builds the
+    pandas tables on first use of :attr:`data` or :attr:`truth`: reading channels
+    (``run[name]``, :attr:`time_s`, :attr:`channels`), :meth:`window` and
+    :meth:`to_parquet` do not import pandas (``pumpfdi simulate`` start-up,
+    benchmarks/RESULTS.md "CLI start-up"); the tables and the written files are the same
+    either way.
 
     Parameters
     ----------
@@ -145,29 +156,167 @@ class Run:
     ['p_a_pa']
     """
 
-    data: pd.DataFrame
-    meta: dict[str, Any] = field(default_factory=dict)
-    truth: pd.DataFrame | None = None
+    meta: dict[str, Any]
 
-    def __post_init__(self) -> None:
-        _check_table(self.data, "run")
-        if self.truth is not None:
-            _check_table(self.truth, "run truth")
-            if len(self.truth) != len(self.data):
+    def __init__(
+        self,
+        data: pd.DataFrame,
+        meta: Mapping[str, Any] | None = None,
+        truth: pd.DataFrame | None = None,
+    ) -> None:
+        _check_table(data, "run")
+        if truth is not None:
+            _check_table(truth, "run truth")
+            if len(truth) != len(data):
                 raise PumpfdiError("run truth: length differs from the measured table")
-        meta = dict(_jsonable(self.meta))
-        meta.setdefault("pumpfdi_version", __version__)
-        object.__setattr__(self, "meta", meta)
+        self._init(data, None, truth, None, meta)
+
+    @classmethod
+    def from_columns(
+        cls,
+        columns: Mapping[str, npt.ArrayLike],
+        meta: Mapping[str, Any] | None = None,
+        truth: Mapping[str, npt.ArrayLike] | None = None,
+        *,
+        copy: bool = True,
+    ) -> Run:
+        """A Run from one 1-D array per channel, its pandas tables built when first used.
+
+        Parameters
+        ----------
+        columns : mapping
+            Channel -> values (``time_s`` first, finite and strictly increasing), in SI units;
+            stored as float64.
+        meta : mapping or None
+            As for :class:`Run`.
+        truth : mapping or None
+            Noise-free channels, same length.
+        copy : bool
+            Copy the arrays (default). ``False`` hands float64 arrays over to the Run: the
+            caller must not change them afterwards.
+
+        Returns
+        -------
+        Run
+            Equal to ``Run(pandas.DataFrame(columns), meta, pandas.DataFrame(truth))``.
+
+        Raises
+        ------
+        PumpfdiError
+            As :class:`Run`, and for arrays that are not 1-D or differ in length.
+
+        Examples
+        --------
+        >>> run = Run.from_columns({"time_s": [0.0, 0.1], "p_a_pa": [5e6, 5.1e6]})
+        >>> run.channels, float(run["p_a_pa"][1])
+        (['p_a_pa'], 5100000.0)
+        """
+        data = _column_table(columns, "run", copy)
+        tcols = None if truth is None else _column_table(truth, "run truth", copy)
+        if tcols is not None and len(tcols["time_s"]) != len(data["time_s"]):
+            raise PumpfdiError("run truth: length differs from the measured table")
+        run = cls.__new__(cls)
+        run._init(None, data, None, tcols, meta)
+        return run
+
+    def _init(
+        self,
+        data: pd.DataFrame | None,
+        columns: dict[str, np.ndarray] | None,
+        truth: pd.DataFrame | None,
+        truth_columns: dict[str, np.ndarray] | None,
+        meta: Mapping[str, Any] | None,
+    ) -> None:
+        meta_d = dict(_jsonable(dict(meta or {})))
+        meta_d.setdefault("pumpfdi_version", _pumpfdi_version())
+        for name, value in (
+            ("_data", data),
+            ("_columns", columns),
+            ("_truth", truth),
+            ("_truth_columns", truth_columns),
+            ("meta", meta_d),
+        ):
+            object.__setattr__(self, name, value)
+
+    # ------------------------------------------------- the frozen-dataclass behaviour
+
+    def __setattr__(self, name: str, value: Any) -> None:
+        raise FrozenInstanceError(f"cannot assign to field {name!r}")
+
+    def __delattr__(self, name: str) -> None:
+        raise FrozenInstanceError(f"cannot delete field {name!r}")
+
+    def __repr__(self) -> str:
+        return f"Run(data={self.data!r}, meta={self.meta!r}, truth={self.truth!r})"
+
+    def __eq__(self, other: object) -> bool:
+        if other.__class__ is not self.__class__:
+            return NotImplemented
+        assert isinstance(other, Run)
+        return bool((self.data, self.meta, self.truth) == (other.data, other.meta, other.truth))
+
+    __hash__ = None  # type: ignore[assignment]  # mutable tables, as the dataclass was
+
+    def __setstate__(self, state: dict[str, Any]) -> None:
+        if "data" in state:  # pickled by the dataclass Run of pumpfdi <= 1.x
+            state = {"_data": state["data"], "_columns": None, "_truth": state.get("truth"),
+                     "_truth_columns": None, "meta": state["meta"]}  # fmt: skip
+        self.__dict__.update(state)
+
+    # ------------------------------------------------- the tables
+
+    @property
+    def data(self) -> pd.DataFrame:
+        """The measured table: ``time_s`` and one column per channel (SI units)."""
+        frame: pd.DataFrame | None = self.__dict__["_data"]
+        if frame is None:
+            frame = self._build("_data", "_columns")
+        return frame
+
+    @property
+    def truth(self) -> pd.DataFrame | None:
+        """Noise-free values of the same channels (simulated runs), or None."""
+        frame: pd.DataFrame | None = self.__dict__["_truth"]
+        if frame is None and self.__dict__["_truth_columns"] is not None:
+            frame = self._build("_truth", "_truth_columns")
+        return frame
+
+    def _build(self, frame_key: str, columns_key: str) -> pd.DataFrame:
+        """The pandas table of the columns (once; the columns are then dropped)."""
+        import pandas as pd
+
+        with _BUILD_LOCK:
+            frame: pd.DataFrame | None = self.__dict__[frame_key]
+            if frame is None:
+                cols: dict[str, np.ndarray] = self.__dict__[columns_key]
+                frame = pd.DataFrame(cols, columns=list(cols))  # copies: as simulate() did
+                object.__setattr__(self, frame_key, frame)
+                object.__setattr__(self, columns_key, None)
+        return frame
+
+    def _column(self, channel: str) -> np.ndarray | None:
+        """One measured channel as a read-only float64 view while the Run is unbuilt."""
+        cols: dict[str, np.ndarray] | None = self.__dict__["_columns"]
+        if cols is None:
+            return None
+        if channel not in cols:
+            raise PumpfdiError(f"run has no channel {channel!r} (has: {', '.join(cols)})")
+        view = cols[channel].view()
+        view.flags.writeable = False
+        return view
 
     @property
     def channels(self) -> list[str]:
         """Channel names other than ``time_s``."""
-        return [c for c in self.data.columns if c != "time_s"]
+        cols: dict[str, np.ndarray] | None = self.__dict__["_columns"]
+        names = list(cols) if cols is not None else list(self.data.columns)
+        return [c for c in names if c != "time_s"]
 
     @property
     def time_s(self) -> np.ndarray:
         """Time stamps. [s]"""
-        return self.data["time_s"].to_numpy(dtype=np.float64)
+        col = self._column("time_s")
+        return col if col is not None else self.data["time_s"].to_numpy(dtype=np.float64)
 
     @property
     def duration_s(self) -> float:
@@ -183,14 +332,54 @@ class Run:
 
     def __getitem__(self, channel: str) -> np.ndarray:
         """One channel as a float array in SI units."""
+        col = self._column(channel)
+        if col is not None:
+            return col
         if channel not in self.data.columns:
             raise PumpfdiError(
                 f"run has no channel {channel!r} (has: {', '.join(map(str, self.data.columns))})"
             )
         return self.data[channel].to_numpy(dtype=np.float64)
 
+    @property
+    def has_truth(self) -> bool:
+        """Whether the run has a noise-free table (:attr:`truth` is not None)."""
+        return self.__dict__["_truth"] is not None or self.__dict__["_truth_columns"] is not None
+
+    def truth_channel(self, channel: str) -> np.ndarray:
+        """One noise-free channel as a float array in SI units (as ``run[channel]`` measured).
+
+        Raises
+        ------
+        PumpfdiError
+            The run has no truth table, or the truth has no such channel.
+        """
+        tcols: dict[str, np.ndarray] | None = self.__dict__["_truth_columns"]
+        if tcols is not None:
+            if channel not in tcols:
+                names = ", ".join(tcols)
+                raise PumpfdiError(f"run truth has no channel {channel!r} (has: {names})")
+            view = tcols[channel].view()
+            view.flags.writeable = False
+            return view
+        truth = self.truth
+        if truth is None:
+            raise PumpfdiError("run has no truth table (a replayed or measured run)")
+        if channel not in truth.columns:
+            names = ", ".join(map(str, truth.columns))
+            raise PumpfdiError(f"run truth has no channel {channel!r} (has: {names})")
+        return truth[channel].to_numpy(dtype=np.float64)
+
     def window(self, t0_s: float, t1_s: float) -> Run:
         """The part of the run with ``t0_s <= time_s <= t1_s`` (metadata kept)."""
+        cols: dict[str, np.ndarray] | None = self.__dict__["_columns"]
+        if cols is not None and self.__dict__["_truth"] is None:
+            t = cols["time_s"]
+            keep = (t >= t0_s) & (t <= t1_s)
+            tcols: dict[str, np.ndarray] | None = self.__dict__["_truth_columns"]
+            truth_w = None if tcols is None else {k: v[keep] for k, v in tcols.items()}
+            part = {k: v[keep] for k, v in cols.items()}
+            return Run.from_columns(part, dict(self.meta), truth_w, copy=False)
         mask = (self.data["time_s"] >= t0_s) & (self.data["time_s"] <= t1_s)
         truth = None if self.truth is None else self.truth[mask.to_numpy()].reset_index(drop=True)
         return Run(self.data[mask].reset_index(drop=True), dict(self.meta), truth)
@@ -208,11 +397,17 @@ class Run:
         import pyarrow.parquet as pq
 
         path = Path(path)
-        table = self.data
-        if self.truth is not None:
-            extra = self.truth.drop(columns=["time_s"], errors="ignore").add_prefix("truth:")
-            table = pd.concat([self.data, extra], axis=1)
-        arrow = pa.Table.from_pandas(table, preserve_index=False)
+        cols: dict[str, np.ndarray] | None = self.__dict__["_columns"]
+        if cols is not None and self.__dict__["_truth"] is None:
+            arrow = _arrow_table(cols, self.__dict__["_truth_columns"])  # no pandas needed
+        else:
+            import pandas as pd
+
+            table = self.data
+            if self.truth is not None:
+                extra = self.truth.drop(columns=["time_s"], errors="ignore").add_prefix("truth:")
+                table = pd.concat([self.data, extra], axis=1)
+            arrow = pa.Table.from_pandas(table, preserve_index=False)
         schema_meta = dict(arrow.schema.metadata or {})
         schema_meta[_META_KEY] = json.dumps(self.meta, sort_keys=True).encode()
         with atomic_output(path) as tmp:  # a failed write keeps the previous file
@@ -343,15 +538,91 @@ class RunParquetWriter:
 
 def _check_table(df: pd.DataFrame, what: str) -> None:
     """Raise unless ``df`` has a finite, strictly increasing ``time_s`` and canonical columns."""
+    import pandas as pd
+
     if not isinstance(df, pd.DataFrame):
         raise PumpfdiError(f"{what}: data must be a pandas DataFrame, got {type(df).__name__}")
     if "time_s" not in df.columns:
         raise PumpfdiError(f"{what}: no time_s column")
-    bad = [c for c in df.columns if not is_channel(str(c))]
+    _check_names(list(df.columns), what)
+    _check_time(df["time_s"].to_numpy(dtype=np.float64), what)
+
+
+def _check_names(names: list[Any], what: str) -> None:
+    bad = [c for c in names if not is_channel(str(c))]
     if bad:
         raise PumpfdiError(f"{what}: non-canonical channel(s) {', '.join(map(str, bad))}")
-    t = df["time_s"].to_numpy(dtype=np.float64)
+
+
+def _check_time(t: np.ndarray, what: str) -> None:
     if t.size and not np.all(np.isfinite(t)):
         raise PumpfdiError(f"{what}: time_s holds NaN or inf")
     if t.size > 1 and not np.all(np.diff(t) > 0):
         raise PumpfdiError(f"{what}: time_s is not strictly increasing")
+
+
+def _column_table(
+    columns: Mapping[str, npt.ArrayLike], what: str, copy: bool
+) -> dict[str, np.ndarray]:
+    """Checked float64 1-D columns of :meth:`Run.from_columns` (the checks of ``_check_table``)."""
+    if not isinstance(columns, Mapping):
+        raise PumpfdiError(f"{what}: columns must be a mapping, got {type(columns).__name__}")
+    if "time_s" not in columns:
+        raise PumpfdiError(f"{what}: no time_s column")
+    _check_names(list(columns), what)
+    out: dict[str, np.ndarray] = {}
+    n = -1
+    for name, values in columns.items():
+        try:
+            arr = np.array(values, dtype=np.float64, copy=True if copy else None)
+        except (TypeError, ValueError) as exc:
+            raise PumpfdiError(f"{what}: channel {name}: not numbers ({exc})") from None
+        if arr.ndim != 1:
+            raise PumpfdiError(f"{what}: channel {name}: {arr.ndim}-D, must be 1-D")
+        if n >= 0 and arr.size != n:
+            raise PumpfdiError(f"{what}: channel {name}: {arr.size} values, the others {n}")
+        n = arr.size
+        out[str(name)] = np.ascontiguousarray(arr)
+    _check_time(out["time_s"], what)
+    return out
+
+
+def _arrow_table(columns: dict[str, np.ndarray], truth: dict[str, np.ndarray] | None) -> Any:
+    """The Arrow table ``pyarrow.Table.from_pandas`` makes of the Run's table (same schema and
+    pandas metadata: the written file is byte-identical, ``tests/test_run.py``), from the
+    columns, without importing pandas."""
+    import importlib.metadata
+
+    import pyarrow as pa
+
+    names = list(columns)
+    arrays = list(columns.values())
+    if truth is not None:
+        extra = [k for k in truth if k != "time_s"]
+        names += [f"truth:{k}" for k in extra]
+        arrays += [truth[k] for k in extra]
+    pandas_meta = {
+        "index_columns": [],
+        "column_indexes": [],
+        "columns": [
+            {"name": n, "field_name": n, "pandas_type": "float64", "numpy_type": "float64",
+             "metadata": None}
+            for n in names
+        ],
+        "attributes": {},
+        "creator": {"library": "pyarrow", "version": pa.__version__},
+        "pandas_version": importlib.metadata.version("pandas"),
+    }  # fmt: skip
+    # Array.from_buffers over the float64 data (zero copy): pa.array() would import pandas
+    # to check for pandas objects (tests/test_startup.py guards this)
+    columns_arrow = [pa.Array.from_buffers(pa.float64(), a.size, [None, pa.py_buffer(a)])
+                     for a in arrays]  # fmt: skip
+    return pa.Table.from_arrays(
+        columns_arrow, names=names, metadata={b"pandas": json.dumps(pandas_meta).encode()}
+    )
+
+
+def _pumpfdi_version() -> str:
+    from pumpfdi._version import __version__
+
+    return __version__

@@ -22,12 +22,14 @@ from __future__ import annotations
 import math
 from collections.abc import Mapping
 from dataclasses import asdict, dataclass, replace
-from typing import Any, Final
+from typing import TYPE_CHECKING, Any, Final
 
 import numpy as np
-import pandas as pd
 
 from pumpfdi.errors import ConfigError
+
+if TYPE_CHECKING:  # the column functions below work without pandas (CLI start-up)
+    import pandas as pd
 
 
 @dataclass(frozen=True)
@@ -146,13 +148,38 @@ def measure(truth: pd.DataFrame, specs: Mapping[str, SensorSpec], seed: int) -> 
     pandas.DataFrame
         The measured table, same columns and index.
     """
+    import pandas as pd
+
+    cols = {str(name): truth[name].to_numpy() for name in truth.columns}
+    return pd.DataFrame(measure_columns(cols, specs, seed), columns=list(truth.columns))
+
+
+def measure_columns(
+    truth: Mapping[str, np.ndarray], specs: Mapping[str, SensorSpec], seed: int
+) -> dict[str, np.ndarray]:
+    """:func:`measure` on one array per channel (``time_s`` first), without pandas.
+
+    Parameters
+    ----------
+    truth : mapping
+        ``time_s`` plus channels, noise-free.
+    specs : mapping
+        Channel -> SensorSpec (channels absent here are copied unchanged).
+    seed : int
+        Seed of the noise generator. [-]
+
+    Returns
+    -------
+    dict
+        The measured channels, same names and order (new arrays).
+    """
     rng = np.random.default_rng(seed)
-    t = truth["time_s"].to_numpy()
+    t = np.asarray(truth["time_s"])
     out = {"time_s": t}
-    for name in truth.columns:
+    for name in truth:
         if name == "time_s":
             continue
-        x = truth[name].to_numpy(dtype=np.float64).copy()
+        x = np.asarray(truth[name], dtype=np.float64).copy()
         sp = specs.get(name)
         if sp is not None:
             if sp.sample_rate_hz > 0.0 and t.size > 1:
@@ -165,7 +192,7 @@ def measure(truth: pd.DataFrame, specs: Mapping[str, SensorSpec], seed: int) -> 
             if sp.resolution > 0.0:
                 x = np.round(x / sp.resolution) * sp.resolution
         out[name] = x
-    return pd.DataFrame(out, columns=list(truth.columns))
+    return out
 
 
 #: Channels that are sampled, not low-pass filtered, by :func:`antialias_decimate` (an
@@ -200,25 +227,52 @@ def antialias_decimate(table: pd.DataFrame, q: int, n: int | None = None) -> pd.
 
     Examples
     --------
+    >>> import pandas as pd
     >>> t = np.arange(80) / 8000.0
     >>> tab = pd.DataFrame({"time_s": t, "p_a_pa": np.full(80, 2e5)})
     >>> out = antialias_decimate(tab, 8)
     >>> out.shape, round(float(out["p_a_pa"].iloc[3]), 6)
     ((10, 2), 200000.0)
     """
+    import pandas as pd
+
+    cols = {str(name): table[name].to_numpy() for name in table.columns}
+    return pd.DataFrame(antialias_decimate_columns(cols, q, n), columns=list(table.columns))
+
+
+def antialias_decimate_columns(
+    table: Mapping[str, np.ndarray], q: int, n: int | None = None
+) -> dict[str, np.ndarray]:
+    """:func:`antialias_decimate` on one array per channel (``time_s`` first), without pandas.
+
+    Parameters
+    ----------
+    table : mapping
+        ``time_s`` plus channels sampled at ``q`` times the output rate.
+    q : int
+        Decimation factor (oversampling of the acquisition chain). [-]
+    n : int or None
+        Number of output samples kept (default all). [-]
+
+    Returns
+    -------
+    dict
+        The decimated channels, same names and order.
+    """
     from pumpfdi.analysis.decimate import fir_decimate
 
-    m = table.shape[0] // q if n is None else int(n)
-    out = {"time_s": table["time_s"].to_numpy()[::q][:m]}
-    for name in table.columns:
+    t = np.asarray(table["time_s"])
+    m = t.shape[0] // q if n is None else int(n)
+    out = {"time_s": t[::q][:m]}
+    for name in table:
         if name == "time_s":
             continue
-        x = table[name].to_numpy()
+        x = np.asarray(table[name])
         if name in PICKED_CHANNELS:
             out[name] = x[::q][:m]
         else:
             out[name] = fir_decimate(x, q)[:m]
-    return pd.DataFrame(out, columns=list(table.columns))
+    return out
 
 
 def describe(specs: Mapping[str, SensorSpec]) -> dict[str, dict[str, float]]:

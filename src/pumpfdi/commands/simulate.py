@@ -222,15 +222,15 @@ def run(args: argparse.Namespace) -> int:
             plot_run(result, tmp)
     if not args.quiet:
         st = result.meta["solver_stats"]
-        d = result.truth if result.truth is not None else result.data
+        d = result.truth_channel if result.has_truth else result.__getitem__  # no pandas
         meta = result.meta
         print(
             f"simulated {meta['duration_s']:g} s of {pump.id} ({meta['profile']['id']}, "
             f"{meta['load']} load) in {st['wall_s']:.2f} s "
             f"(real-time factor {st['real_time_factor']:.2f}); "
-            f"mean p_a {d['p_a_pa'].mean() / 1e5:.1f} bar, p_b {d['p_b_pa'].mean() / 1e5:.1f} "
-            f"bar, q_a {d['q_a_m3_s'].mean() * 6e4:.2f} L/min, "
-            f"torque {d['torque_shaft_nm'].mean():.2f} N m",
+            f"mean p_a {d('p_a_pa').mean() / 1e5:.1f} bar, p_b {d('p_b_pa').mean() / 1e5:.1f} "
+            f"bar, q_a {d('q_a_m3_s').mean() * 6e4:.2f} L/min, "
+            f"torque {d('torque_shaft_nm').mean():.2f} N m",
             file=sys.stdout,
         )
         for path in (args.out, args.plot):

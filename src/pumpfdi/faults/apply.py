@@ -304,11 +304,12 @@ def apply_sensor_faults(run: Run, faults: Iterable[FaultLike]) -> Run:
     >>> apply_sensor_faults(run, [(bias, 0.5)])["p_a_pa"].tolist()  # 2.5 bar offset
     [5250000.0, 5250000.0]
     """
+    sensor = [f for f in _instances(faults) if f.spec.kind == "sensor"]
+    if not sensor:
+        return run  # unchanged (and its pandas table not built: CLI start-up)
     data = run.data.copy()
     applied = []
-    for f in _instances(faults):
-        if f.spec.kind != "sensor":
-            continue
+    for f in sensor:
         for drift, channel in zip(f.spec.drifts, f.spec.targets(), strict=True):
             if channel not in data.columns:
                 raise ConfigError(
@@ -320,8 +321,6 @@ def apply_sensor_faults(run: Run, faults: Iterable[FaultLike]) -> Run:
             else:
                 data[channel] = x * drift.quantity(f.severity, 1.0)
         applied.append(f.record())
-    if not applied:
-        return run
     meta = dict(run.meta)
     meta["sensor_faults"] = [*meta.get("sensor_faults", []), *applied]
     return Run(data, meta, run.truth)

@@ -12,10 +12,10 @@ thrust: ``000_d20ade2252bb5709.txt`` eq. 2).
 from __future__ import annotations
 
 import math
+from typing import TYPE_CHECKING
 
 import numpy as np
 import numpy.typing as npt
-import pandas as pd
 
 from pumpfdi.errors import ConfigError
 from pumpfdi.params import ParameterSet
@@ -24,6 +24,9 @@ from pumpfdi.physics.bearings import (
     swash_plate_shaft_bearing_loads_n,
 )
 from pumpfdi.run import Run
+
+if TYPE_CHECKING:
+    import pandas as pd
 
 FloatArray = npt.NDArray[np.float64]
 
@@ -142,4 +145,6 @@ def run_piston_thrust_loads(run: Run, pump: ParameterSet) -> pd.DataFrame:
     out = piston_thrust_loads(
         pump, tab["shaft_angle_rad"].to_numpy(np.float64), p, tab["p_case_pa"].to_numpy(np.float64)
     )
+    import pandas as pd
+
     return pd.DataFrame({"time_s": run.time_s, **out})

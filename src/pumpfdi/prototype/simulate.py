@@ -17,7 +17,6 @@ from dataclasses import asdict, dataclass
 from typing import Any, Final
 
 import numpy as np
-import pandas as pd
 
 from pumpfdi.analysis import sensors as sn
 from pumpfdi.errors import ConfigError, SimulationError
@@ -290,9 +289,9 @@ def simulate(
     imbalance = mass_imbalance(ts, ys, outs, model.prm, model.n_pistons)
     truth = _channels(ts, ys, outs, model.n_pistons, load_name)
     if over > 1:
-        truth = sn.antialias_decimate(truth, over, n_samples)
-    specs = sn.sensor_specs([c for c in truth.columns if c != "time_s"], sensors, sensor_overrides)
-    data = sn.measure(truth, specs, seed)
+        truth = sn.antialias_decimate_columns(truth, over, n_samples)
+    specs = sn.sensor_specs([c for c in truth if c != "time_s"], sensors, sensor_overrides)
+    data = sn.measure_columns(truth, specs, seed)
     meta = {
         "source": "simulation",
         "pump_id": pset.id,
@@ -326,7 +325,8 @@ def simulate(
         "actuator": asdict(actuator or ActuatorSpec()) if load_name == "actuator" else None,
         "citations": list(CITATIONS),
     }
-    return Run(data, meta, truth)
+    # the Run builds its pandas tables when first used (start-up of ``pumpfdi simulate``)
+    return Run.from_columns(data, meta, truth, copy=False)
 
 
 def _check_envelope(
@@ -522,8 +522,11 @@ def _stop_reason(stats: np.ndarray, n: int, limits: np.ndarray, settings: Solver
 _FILTER_PAD_SAMPLES = 16
 
 
-def _channels(ts: np.ndarray, ys: np.ndarray, outs: np.ndarray, n: int, load: str) -> pd.DataFrame:
-    """Canonical-channel table (noise-free) from states and algebraic outputs."""
+def _channels(
+    ts: np.ndarray, ys: np.ndarray, outs: np.ndarray, n: int, load: str
+) -> dict[str, np.ndarray]:
+    """Canonical channels (noise-free) from states and algebraic outputs, one contiguous
+    float64 array each (the layout a pandas table gives its columns)."""
     _, _, i_pc, i_acc, _, _, i_xr, _ = L.offsets(n)
     cols: dict[str, np.ndarray] = {
         "time_s": ts,
@@ -543,4 +546,4 @@ def _channels(ts: np.ndarray, ys: np.ndarray, outs: np.ndarray, n: int, load: st
         cols["jack_pos_m"] = ys[:, i_xr]
     for i in range(n):
         cols[f"p_chamber_{i}_pa"] = ys[:, L.P0 + i]
-    return pd.DataFrame(cols)
+    return {k: np.array(v, dtype=np.float64, order="C") for k, v in cols.items()}

@@ -6,8 +6,9 @@ child's user + system CPU time (``os.wait4``):
 
 * ``python -c pass``: the interpreter alone (the floor);
 * ``import pumpfdi`` and ``pumpfdi --help``;
-* ``pumpfdi simulate --duration-s 0.1 --quiet`` (the issue's command), and the same with
-  ``--duration-s 0.001`` (all of the start-up, almost no simulation);
+* ``pumpfdi simulate --duration-s 0.1 --quiet`` (the issue's command), the same with
+  ``--duration-s 0.001`` (all of the start-up, almost no simulation), and with ``--out
+  run.parquet`` and the summary line (the usual command: it writes the Run);
 * the phases of that start-up in one process (``PHASES``), for the after tree;
 * ``simulation only``: the CPU time of a second 0.1 s ``simulate_faulted`` call in one process
   (the simulation without any start-up), so start-up = CLI - simulation.
@@ -39,6 +40,7 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 PROTO = Path("pumpfdi") / "prototype"
+OUT_PARQUET = Path(tempfile.gettempdir()) / f"bench_startup_{os.getpid()}.parquet"
 
 SIM_ONLY = r"""
 import sys, time
@@ -63,19 +65,21 @@ def lap(name):
     now = time.process_time(); out[name] = now - t[0]; t[0] = now
 import pumpfdi.cli, pumpfdi.commands.simulate; lap("pumpfdi.cli + the simulate verb")
 import numpy; lap("numpy")
-import pandas; lap("pandas (+ pyarrow, numexpr, dateutil)")
 import pydantic, pydantic.types; lap("pydantic")
 import numba; lap("numba import")
-from pumpfdi.params import load_pump
-pump = load_pump("eha-mbd7"); lap("pumpfdi.params + load_pump")
-import pumpfdi.prototype; from pumpfdi.faults.simulate import simulate_faulted
-lap("pumpfdi.prototype, pumpfdi.faults")
+from pumpfdi.params import load_pump; lap("pumpfdi.params (builds the pydantic models)")
+from pumpfdi.prototype._numba_start import load_cython_blas; lap("pumpfdi.prototype")
+load_cython_blas(); lap("scipy.linalg.cython_blas alone (for numba's BLAS probe)")
+pump = load_pump("eha-mbd7"); lap("load_pump (validation)")
+from pumpfdi.faults.simulate import simulate_faulted; lap("pumpfdi.faults")
 import numba.core.registry as reg
-reg.cpu_target.target_context.refresh(); lap("numba target init (imports scipy.linalg)")
-simulate_faulted(pump, "constant", [], duration_s=0.1, progress=False)
+reg.cpu_target.target_context.refresh(); lap("numba target init")
+run = simulate_faulted(pump, "constant", [], duration_s=0.1, progress=False)
 lap("first 0.1 s simulate (loads 2 cached dispatchers)")
 simulate_faulted(pump, "constant", [], duration_s=0.1, progress=False)
 lap("second 0.1 s simulate (simulation only)")
+import pyarrow.parquet; lap("not in the command: pyarrow.parquet (--out x.parquet)")
+run.data, run.truth; lap("not in the command: the Run's pandas tables (pandas import)")
 print(json.dumps(out))
 """
 
@@ -88,6 +92,9 @@ COMMANDS: dict[str, list[str]] = {
     ],
     "pumpfdi simulate --duration-s 0.1 --quiet": [
         "-m", "pumpfdi", "simulate", "--duration-s", "0.1", "--quiet"
+    ],
+    "pumpfdi simulate --duration-s 0.1 --out run.parquet (summary line)": [
+        "-m", "pumpfdi", "simulate", "--duration-s", "0.1", "--out", str(OUT_PARQUET)
     ],
 }  # fmt: skip
 
@@ -182,6 +189,7 @@ def main(argv: list[str] | None = None) -> int:
             for label, src in trees.items():
                 sim[label].append(_sim_only(_env(src, False)))
         phases = [_phases(_env(trees["after"], False)) for _ in range(args.repeats)]
+    OUT_PARQUET.unlink(missing_ok=True)
     print(f"medians of {args.repeats} repeats; load average {os.getloadavg()[0]:.1f} at the end")
     print("| command | before wall s | before CPU s | after wall s | after CPU s | CPU ratio |")
     print("|---|---|---|---|---|---|")

@@ -160,3 +160,36 @@ def test_simulate_to_parquet_and_summary_need_no_pandas(tmp_path: Path) -> None:
     from pumpfdi.run import Run
 
     assert Run.read_parquet(out).channels[:2] == ["shaft_angle_rad", "shaft_speed_rad_s"]
+
+
+@pytest.mark.slow
+def test_simulate_initialises_numba_without_scipy_linalg() -> None:
+    # numba's first dispatch probes BLAS through scipy.linalg.cython_blas; the command loads
+    # that extension module alone (pumpfdi.prototype._numba_start), so the scipy.linalg
+    # package (0.15-0.4 s) is not imported. Guards the numba behaviour this relies on: numba
+    # still finds BLAS (its private flag, read here only), and scipy.linalg and BLAS/LAPACK
+    # numba code compiled afterwards in the same process give numpy's results.
+    code = (
+        "import sys\n"
+        "from pumpfdi.cli import main\n"
+        "assert main(['simulate', '--duration-s', '0.002', '--quiet']) == 0\n"
+        "import numba.np.arraymath\n"
+        "assert numba.np.arraymath._HAVE_BLAS is True\n"
+        "assert 'scipy.linalg.cython_blas' in sys.modules, 'numba no longer probes BLAS?'\n"
+        "assert 'scipy.linalg' not in sys.modules, sorted(m for m in sys.modules if 'scipy' in m)\n"
+        "import numpy as np\n"
+        "import scipy.linalg\n"
+        "from numba import njit\n"
+        "from scipy.linalg import cython_blas\n"
+        "assert cython_blas is sys.modules['scipy.linalg.cython_blas']\n"
+        "a = np.array([[4.0, 1.0, 0.5], [1.0, 3.0, 0.2], [0.5, 0.2, 2.0]])\n"
+        "b = np.array([[1.0, 2.0, 3.0], [0.0, 1.0, 4.0], [5.0, 6.0, 0.0]])\n"
+        "f = njit(lambda a, b: (np.dot(a, b), np.correlate(a[0], b[0], 'full'),"
+        " np.linalg.solve(a, b)))\n"
+        "d, c, x = f(a, b)\n"  # same sums by other BLAS calls: rounding-level agreement
+        "assert np.allclose(d, a @ b, rtol=1e-14, atol=0)\n"
+        "assert np.allclose(c, np.correlate(a[0], b[0], 'full'), rtol=1e-14, atol=0)\n"
+        "assert np.allclose(x, scipy.linalg.solve(a, b), rtol=1e-12, atol=0)\n"
+    )
+    mods = _modules(code)
+    assert "scipy.linalg" in mods  # imported at the end by the check itself

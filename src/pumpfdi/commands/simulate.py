@@ -169,6 +169,9 @@ def _no_repeated_fault(texts: list[str], faults: list[Any]) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Execute ``pumpfdi simulate``."""
+    from pumpfdi.prototype._numba_start import load_cython_blas
+
+    load_cython_blas()  # before numba's first dispatch: 0.15-0.4 s less start-up
     from pumpfdi.params import load_file, load_pump, parse_assignment
     from pumpfdi.prototype import SolverSettings
 

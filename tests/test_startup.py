@@ -122,8 +122,8 @@ def test_version_option(capsys: pytest.CaptureFixture[str]) -> None:
 def test_simulate_command_loads_only_what_it_needs() -> None:
     # the run itself: numba and pydantic are needed; pandas and pyarrow are not (the Run keeps
     # the simulated channels as arrays until a table is asked for: 0.3-0.4 s of CPU), nor
-    # scipy.signal (0.7 s; the anti-aliasing filter is pumpfdi.analysis.decimate), nor any
-    # other verb's back end
+    # scipy.linalg (numba's BLAS probe: the last test), nor scipy.signal (0.7 s; the
+    # anti-aliasing filter is pumpfdi.analysis.decimate), nor any other verb's back end
     code = (
         "from pumpfdi.cli import main\n"
         "assert main(['simulate', '--duration-s', '0.002', '--quiet']) == 0\n"
@@ -131,8 +131,8 @@ def test_simulate_command_loads_only_what_it_needs() -> None:
     mods = _modules(code)
     assert {"numba", "pydantic", "pumpfdi.prototype.integrate", "pumpfdi.run"} <= mods
     unneeded = {
-        "pandas", "pyarrow", "scipy.signal", "scipy.stats", "scipy.integrate", "sklearn",
-        "matplotlib", "fastapi", "sqlalchemy", "asammdf", "cantools", "dask",
+        "pandas", "pyarrow", "scipy.linalg", "scipy.signal", "scipy.stats", "scipy.integrate",
+        "sklearn", "matplotlib", "fastapi", "sqlalchemy", "asammdf", "cantools", "dask",
         "pumpfdi.signatures", "pumpfdi.diagnosis", "pumpfdi.vibro", "pumpfdi.replay",
         "pumpfdi.service",
     }  # fmt: skip

@@ -136,13 +136,17 @@ def _phases(env: dict[str, str]) -> dict[str, float]:
 
 
 def _same_compiled_sources(a: Path, b: Path) -> bool:
+    """The sources the numba cache is keyed on (``pumpfdi.prototype._cache``) are identical."""
+    from pumpfdi.prototype._cache import COMPILED
+
     def sources(src: Path) -> list[Path]:
         phys = sorted((src / "pumpfdi" / "physics").glob("*.py"))
-        return [*phys, *sorted((src / PROTO).glob("*.py"))]
+        return [*phys, *(src / PROTO / name for name in COMPILED)]
 
     sa, sb = sources(a), sources(b)
     return [p.name for p in sa] == [p.name for p in sb] and all(
-        x.read_bytes() == y.read_bytes() for x, y in zip(sa, sb, strict=True)
+        x.is_file() and y.is_file() and x.read_bytes() == y.read_bytes()
+        for x, y in zip(sa, sb, strict=True)
     )
 
 

@@ -24,7 +24,7 @@ if TYPE_CHECKING:
 #: Public name -> module providing it (imported on first use).
 _LAZY: dict[str, str] = {
     "__version__": "pumpfdi._version",  # importlib.metadata: 55 ms
-    "Run": "pumpfdi.run",  # pandas and pyarrow: about 0.4 s
+    "Run": "pumpfdi.run",  # numpy (pandas only when a Run's table is built)
     "load_pump": "pumpfdi.params",
     "ParameterSet": "pumpfdi.params",
     "simulate": "pumpfdi.prototype",

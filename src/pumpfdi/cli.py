@@ -120,9 +120,10 @@ def build_parser(argv: Sequence[str] | None = None) -> argparse.ArgumentParser:
 
 
 #: Allocations between two young-generation garbage collections while a command runs (Python's
-#: default is 700). Start-up imports about 1,200 modules (pandas, numba, numpy, scipy.linalg,
-#: pydantic), whose long-lived objects the default thresholds traverse again and again: 0.27 s
-#: of the 1.6 s CPU of a warm ``pumpfdi simulate --duration-s 0.001``, 0.10 s at 10,000
+#: default is 700). Start-up imported about 1,200 modules (pandas, numba, numpy, scipy.linalg,
+#: pydantic; about 700 since pandas and scipy.linalg left the path), whose long-lived objects
+#: the default thresholds traverse again and again: 0.27 s of the then 1.6 s CPU of a warm
+#: ``pumpfdi simulate --duration-s 0.001``, 0.10 s at 10,000
 #: (measured with ``gc.callbacks``, benchmarks/RESULTS.md "CLI start-up"). Cyclic garbage is
 #: still collected, at most 10,000 objects later. When ``main`` runs as the program (``argv``
 #: None: the console script, ``python -m pumpfdi``) it also freezes the heap on return

@@ -9,15 +9,16 @@ touches every lazily loaded NumPy submodule (``numpy.f2py``, ``numpy.testing``,
 ``numpy.ma``): 0.15-0.4 s of CPU in a ``pumpfdi simulate`` whose compiled code uses no BLAS
 (benchmarks/RESULTS.md "CLI start-up").
 
-:func:`load_cython_blas` loads the same extension module by itself (it imports nothing, about
-7 ms) and registers it in ``sys.modules`` under its full name, where numba's probe finds it: numba
-sees BLAS as with the full import (same module, same LP64/ILP64 check against
+:func:`load_cython_blas` loads the same extension module by itself (it imports nothing,
+3-7 ms) and registers it in ``sys.modules`` under its full name, where numba's probe finds
+it: numba sees BLAS as with the full import (same module, same LP64/ILP64 check against
 ``scipy.__config__``), and a later ``import scipy.linalg`` imports the package as usual and
 uses the registered module (``from scipy.linalg import cython_blas`` works; the attribute
-``scipy.linalg.cython_blas`` of the package is not set). ``tests/test_startup.py`` checks that numba still finds BLAS,
-that ``scipy.linalg`` stays unimported by ``pumpfdi simulate``, and that ``scipy.linalg`` and
-BLAS-using numba code work afterwards in the same process. Used by the ``simulate`` command
-only (a library import does not change ``sys.modules`` for the caller).
+``scipy.linalg.cython_blas`` of the package is not set). ``tests/test_startup.py`` checks
+that numba still finds BLAS, that ``scipy.linalg`` stays unimported by ``pumpfdi simulate``,
+and that ``scipy.linalg`` and BLAS-using numba code work afterwards in the same process.
+Used by the ``simulate`` command only (a library import does not change ``sys.modules`` for
+the caller).
 """
 
 from __future__ import annotations

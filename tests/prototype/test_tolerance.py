@@ -99,8 +99,8 @@ def test_chamber_difference_tolerance_saves_steps():
     from pumpfdi.prototype import SolverSettings
 
     kw = dict(duration_s=0.03, sensors="ideal", antialias=0)
-    new = pumpfdi.simulate("eha-mbd7", "constant", **kw).meta["solver_stats"]
-    old = pumpfdi.simulate("eha-mbd7", "constant", solver=SolverSettings(
-        chamber_difference_factor=0.0), **kw).meta["solver_stats"]  # fmt: skip
+    new = pumpfdi.simulate("eha-mbd7", "constant", solver=SolverSettings(
+        chamber_difference_factor=30.0), **kw).meta["solver_stats"]  # fmt: skip
+    old = pumpfdi.simulate("eha-mbd7", "constant", **kw).meta["solver_stats"]  # default 0
     attempts = (old["steps"] + old["rejected"]) / (new["steps"] + new["rejected"])
     assert attempts > 1.2, (old, new)

@@ -109,8 +109,12 @@ class SolverSettings:
         pressure exceeds this multiple of the set's rated maximum. [-]
     chamber_difference_factor : float
         Relative tolerance, in units of ``rtol``, on each chamber's pressure difference to the
-        nearer port where the chamber is not stiff over the step; 0 gives the purely absolute
-        pressure tolerance. [-]
+        nearer port where the chamber is not stiff over the step; 0 (default) gives the
+        purely absolute pressure tolerance. 30 takes 1.5x fewer steps within the 2 % of the
+        tolerance test, but moves the shipped libraries' indicators by up to 0.8 of their
+        healthy noise scatter (``volumetric_efficiency``, ``q_a_order_k_amp_m3_s``; measured
+        2026-12-18): it becomes the default only together with a rebuild of the libraries
+        (benchmarks/RESULTS.md, "Branch rtf2"). [-]
     """
 
     rtol: float = 1e-4
@@ -119,7 +123,7 @@ class SolverSettings:
     max_port_fraction: float = 0.5
     max_steps_per_s: float = 5e6
     envelope_factor: float = 2.0
-    chamber_difference_factor: float = 30.0
+    chamber_difference_factor: float = 0.0
 
     def __post_init__(self) -> None:
         checks = {

@@ -15,6 +15,7 @@ import math
 
 import pytest
 
+import pumpfdi
 from tests.prototype._tolerance import Case, compare, run_case
 
 RPM = math.pi / 30.0
@@ -77,9 +78,29 @@ def test_mass_balance_check_is_recorded():
 def test_pressure_scale_follows_the_port_pressures():
     # ports load: 0.1 of the largest prescribed |p_a - p_b|, within [1e5, 1e6] Pa
     # (SolverSettings docstring); recorded in the Run's solver metadata
-    low = run_case(Case("lp", profile="constant", kwargs=(("p_a_pa", 20e5), ("p_b_pa", 2e5),
-                                                          ("duration_s", 0.002))), None)
+    low = run_case(
+        Case(
+            "lp",
+            profile="constant",
+            kwargs=(("p_a_pa", 20e5), ("p_b_pa", 2e5), ("duration_s", 0.002)),
+        ),
+        None,
+    )
     high = run_case(Case("hp", profile="constant", kwargs=(("duration_s", 0.002),)), None)
     assert low.meta["solver"]["pressure_scale_pa"] == pytest.approx(1.8e5)
     assert high.meta["solver"]["pressure_scale_pa"] == pytest.approx(1e6)  # 153/50 bar: capped
 
+
+def test_chamber_difference_tolerance_saves_steps():
+    # The chamber-difference error scale (SolverSettings.chamber_difference_factor) exists to
+    # cut the steps of the chambers crossing the dead zone; measured 1.47x fewer step attempts
+    # on this case at 0.1 s (benchmarks/RESULTS.md, "Real-time factor"), asserted > 1.2x. Its
+    # accuracy is what the tolerance cases above check.
+    from pumpfdi.prototype import SolverSettings
+
+    kw = dict(duration_s=0.03, sensors="ideal", antialias=0)
+    new = pumpfdi.simulate("eha-mbd7", "constant", solver=SolverSettings(
+        chamber_difference_factor=30.0), **kw).meta["solver_stats"]  # fmt: skip
+    old = pumpfdi.simulate("eha-mbd7", "constant", **kw).meta["solver_stats"]  # default 0
+    attempts = (old["steps"] + old["rejected"]) / (new["steps"] + new["rejected"])
+    assert attempts > 1.2, (old, new)

@@ -213,20 +213,28 @@ def _plate_lands(
     every bridge. ``land = h^3 / (12 mu)``. Returns the changes of the port-A outflow, the
     port-B inflow and the case inflow (booked flows). [m3/s]"""
     nb_max = n + 2
-    arc = np.empty(n)
-    bl = np.empty(nb_max, dtype=np.int64)
-    br = np.empty(nb_max, dtype=np.int64)
-    bw = np.empty(nb_max)
+    # one float and one integer work array, sliced (an allocation per array and call was
+    # about a tenth of the integration time, benchmarks/RESULTS.md); the bridge-length and
+    # left-region arrays carry the layout's scratch in their tails (physics.plate)
+    nfb = nb_max + 2 * n
+    nib = nb_max + n
+    fw = np.empty(3 * (n + nfb))
+    iw = np.empty(2 * (nib + nb_max), dtype=np.int64)
+    arc = fw[:n]
+    bw = fw[n : n + nfb]
+    bl = iw[:nib]
+    br = iw[nib : nib + nb_max]
     args = (prm[L.SA0], prm[L.SA1], prm[L.SB0], prm[L.SB1], prm[L.GROOVE_ANG], prm[L.PORT_W])
     arc_a, arc_b, m = plate_land_layout(th, n, *args, arc, bl, br, bw)
     d = 1e-7  # rad: the layout is piecewise linear in the angle (kinks are step ends)
     if wj:
-        arc_p = np.empty(n)
-        arc_m = np.empty(n)
-        blp = np.empty(nb_max, dtype=np.int64)
-        brp = np.empty(nb_max, dtype=np.int64)
-        bwp = np.empty(nb_max)
-        bwm = np.empty(nb_max)
+        o = n + nfb
+        arc_p = fw[o : o + n]
+        arc_m = fw[o + n : o + 2 * n]
+        bwp = fw[o + 2 * n : o + 2 * n + nfb]
+        bwm = fw[o + 2 * n + nfb :]
+        blp = iw[nib + nb_max : 2 * nib + nb_max]
+        brp = iw[2 * nib + nb_max :]
         ap_, bp_, mp = plate_land_layout(th + d, n, *args, arc_p, blp, brp, bwp)
         am_, bm_, mm = plate_land_layout(th - d, n, *args, arc_m, blp, brp, bwm)
         same = mp == m and mm == m
@@ -399,15 +407,29 @@ def evaluate(
     ps = (pa, pb, pc, pacc)
     rs = (r_a, r_b, r_c, r_acc)
     sl = (s_a, s_b, s_c, s_acc)
-    rr = np.empty(n)  # chamber density ratios
-    ss = np.empty(n)  # chamber density-ratio slopes
+    work = np.zeros(7 * n)  # one allocation per call, sliced (see _plate_lands)
+    rr = work[:n]  # chamber density ratios
+    ss = work[n : 2 * n]  # chamber density-ratio slopes
     need_tq = drive == L.DRIVE_TORQUE or out.size >= L.N_OUT
-    kfs = np.zeros(n)  # torque-drive Jacobian: d f_ax / d p and f_ax per piston
-    fas = np.zeros(n)
+    kfs = work[2 * n : 3 * n]  # torque-drive Jacobian: d f_ax / d p and f_ax per piston
+    fas = work[3 * n : 4 * n]
+    sins = work[4 * n : 5 * n]  # sin and cos of each chamber's angle (below) and its piston
+    coss = work[6 * n :]  # eccentricity ratio (_chamber_flows), used by several sub-models
+    eccs = work[5 * n : 6 * n]
+    # sin and cos of every chamber angle th + i 2 pi / n by the rotation recurrence (two
+    # trigonometric pairs per call instead of one per chamber and sub-model)
+    sn = math.sin(th)
+    cn = math.cos(th)
+    sd = math.sin(TWO_PI / n)
+    cd = math.cos(TWO_PI / n)
+    for i in range(n):
+        sins[i] = sn
+        coss[i] = cn
+        sn, cn = sn * cd + cn * sd, cn * cd - sn * sd
 
     # ---------------------------------------------------------------- the sub-models
     q_a, q_b, q_leak = _chamber_flows(
-        th, om, y, model, rho, mu, k0t, nodes, ps, rs, sl, rr, ss, dy, jac, wj
+        th, om, y, model, rho, mu, k0t, nodes, ps, rs, sl, rr, ss, sins, eccs, dy, jac, wj
     )
     # valve-plate lands (sub-models 3 and 5): the kidney ring partitioned into slot regions,
     # the chamber ports' parts outside the slots and the bridges between them (physics.plate,
@@ -417,9 +439,9 @@ def evaluate(
     q_a += dqa
     q_b += dqb
     q_leak += dql
-    _chamber_pressures(th, om, y, model, k0t, rr, dy, jac, wj)
+    _chamber_pressures(th, om, y, model, k0t, rr, sins, coss, dy, jac, wj)
     torque, dtq_dom, f_clamp, f_ax_sum, f_rx, f_ry = _piston_forces(
-        th, om, y, model, mu, pc, i_pc, i_vb, need_tq, kfs, fas, jac, wj
+        th, om, y, model, mu, pc, i_pc, i_vb, need_tq, sins, coss, eccs, kfs, fas, jac, wj
     )
     q_ca = _valves(prm, ports, rho, nodes, ps, rs, sl, dy, jac, wj)
     act_a, act_b, vol_a, vol_b = _load(t, y, model, rho, nodes, ps, rs, sl, dy, jac, wj)
@@ -461,6 +483,8 @@ def _chamber_flows(
     sl: tuple[float, float, float, float],
     rr: np.ndarray,
     ss: np.ndarray,
+    sins: np.ndarray,
+    eccs: np.ndarray,
     dy: np.ndarray,
     jac: np.ndarray,
     wj: bool,
@@ -468,8 +492,9 @@ def _chamber_flows(
     """Kinematics and the chambers' flows (sub-models 1-2): chamber <-> port A/B through the
     kidney slots (orifice law, ``002`` eq. 17, opening area vs. angle) and chamber -> case
     through the eccentric annular piston gap (``003`` eq. 3, Poiseuille + Couette). Fills the
-    chamber density ratios ``rr`` and their slopes ``ss``. Returns the port-A outflow, the
-    port-B inflow and the gap leakage (booked flows). [m3/s]"""
+    chamber density ratios ``rr`` and their slopes ``ss`` and the piston eccentricity ratios
+    ``eccs`` (used by the later sub-models); reads the chamber angles' sines ``sins``.
+    Returns the port-A outflow, the port-B inflow and the gap leakage (booked flows). [m3/s]"""
     prm = model.prm
     clr = model.clr
     ecc = model.ecc
@@ -493,12 +518,12 @@ def _chamber_flows(
         r = L.P0 + i
         p = y[r]
         phi = th + step * i
-        s = math.sin(phi)
+        s = sins[i]
         # kidney slots (physics kernel; angle derivative by central difference)
         aa, daa = _slot(phi, prm[L.SA0], prm[L.SA1], prm, wj)
         ab, dab = _slot(phi, prm[L.SB0], prm[L.SB1], prm, wj)
-        qa_i, ga, qaa = _orifice(aa, p - pa, rho, cdslot, dpl)
-        qb_i, gb, qbb = _orifice(ab, p - pb, rho, cdslot, dpl)
+        qa_i, ga, qaa = _orifice_at(aa, daa, p - pa, rho, cdslot, dpl, wj)
+        qb_i, gb, qbb = _orifice_at(ab, dab, p - pb, rho, cdslot, dpl, wj)
         ri = _rho_ratio(p, k0t, prm)
         rr[i] = ri
         si_ = _rslope(ri, p, k0t, prm)
@@ -510,6 +535,7 @@ def _chamber_flows(
         e = piston_eccentricity_ratio(
             om, prm[L.M_PISTON], prm[L.PITCH_R], ecc[i], prm[L.ECC_MAX], f_ref
         )
+        eccs[i] = e
         v_in = a * om * s  # piston velocity into the bore (chamber shrinking)
         g_gap = annular_gap_conductance_m3_s_pa(rp, h0, e, lgap, mu)
         q_gap = annular_gap_leakage_m3_s(p - pc, -v_in, rp, h0, e, lgap, mu)
@@ -535,6 +561,8 @@ def _chamber_pressures(
     model: CompiledModel,
     k0t: float,
     rr: np.ndarray,
+    sins: np.ndarray,
+    coss: np.ndarray,
     dy: np.ndarray,
     jac: np.ndarray,
     wj: bool,
@@ -547,14 +575,12 @@ def _chamber_pressures(
     n = model.clr.size
     ap = prm[L.A_P]
     a = prm[L.STROKE]
-    step = TWO_PI / n
     for i in range(n):
         r = L.P0 + i
         p = y[r]
         ri = rr[i]
-        phi = th + step * i
-        s = math.sin(phi)
-        c = math.cos(phi)
+        s = sins[i]  # sin and cos of the chamber angle th + i 2 pi / n (evaluate)
+        c = coss[i]
         vol = prm[L.V_DEAD] + ap * a * (1.0 + c)
         vrate = -ap * a * om * s
         # volume change and capacitance
@@ -587,6 +613,9 @@ def _piston_forces(
     i_pc: int,
     i_vb: int,
     need_tq: bool,
+    sins: np.ndarray,
+    coss: np.ndarray,
+    eccs: np.ndarray,
     kfs: np.ndarray,
     fas: np.ndarray,
     jac: np.ndarray,
@@ -614,7 +643,6 @@ def _piston_forces(
     f_ax_sum = 0.0
     f_rx = 0.0
     f_ry = 0.0
-    step = TWO_PI / n
     f_ref = prm[L.M_PISTON] * prm[L.PITCH_R] * prm[L.ECC_WREF] ** 2
     for i in range(n):
         r = L.P0 + i
@@ -624,13 +652,10 @@ def _piston_forces(
         dpc = p - pc
         f_clamp += chamber_pressure_force_n(p, pc, ap, prm[L.A_HOLE])
         if need_tq:
-            phi = th + step * i
-            s = math.sin(phi)
-            c = math.cos(phi)
+            s = sins[i]  # sin, cos (evaluate) and the eccentricity ratio (_chamber_flows)
+            c = coss[i]
             h0 = clr[i]
-            e = piston_eccentricity_ratio(
-                om, prm[L.M_PISTON], prm[L.PITCH_R], ecc[i], prm[L.ECC_MAX], f_ref
-            )
+            e = eccs[i]
             v_in = a * om * s
             arm = a * s
             f_ax = dpc * (ap + math.pi * rp * h0)
@@ -696,16 +721,16 @@ def _valves(
     if not ports:
         crk = prm[L.CV_CRACK]
         ful = prm[L.CV_FULL]
-        q1, g1, x1 = _check(pacc - pa, crk, ful, prm[L.CV_AREA], prm[L.CV_LEAK_A], rho, cd, dpl)
+        q1, g1, x1 = _check(pacc - pa, crk, ful, prm[L.CV_AREA], prm[L.CV_LEAK_A], rho, cd, dpl, wj)
         _flow(dy, jac, wj, i_acc, na, q1, g1 + x1, -1, 0.0, r_acc, r_a, s_acc, s_a)
-        q2, g2, x2 = _check(pacc - pb, crk, ful, prm[L.CV_AREA], prm[L.CV_LEAK_B], rho, cd, dpl)
+        q2, g2, x2 = _check(pacc - pb, crk, ful, prm[L.CV_AREA], prm[L.CV_LEAK_B], rho, cd, dpl, wj)
         _flow(dy, jac, wj, i_acc, nb, q2, g2 + x2, -1, 0.0, r_acc, r_b, s_acc, s_b)
         # relief valves: the setting is an absolute line pressure (schema), outlet to charge
         rset = prm[L.RV_SET]
         rful = rset + prm[L.RV_FULL]
-        q3, g3, x3 = _relief(pa, pacc, rset, rful, prm[L.RV_AREA], rho, cd, dpl)
+        q3, g3, x3 = _relief(pa, pacc, rset, rful, prm[L.RV_AREA], rho, cd, dpl, wj)
         _flow(dy, jac, wj, na, i_acc, q3, g3, na, x3, r_a, r_acc, s_a, s_acc)
-        q4, g4, x4 = _relief(pb, pacc, rset, rful, prm[L.RV_AREA], rho, cd, dpl)
+        q4, g4, x4 = _relief(pb, pacc, rset, rful, prm[L.RV_AREA], rho, cd, dpl, wj)
         _flow(dy, jac, wj, nb, i_acc, q4, g4, nb, x4, r_b, r_acc, s_b, s_acc)
     return q_ca
 
@@ -841,7 +866,7 @@ def _node_pressures(
     bc = _beta(pc, k0t, prm)
     cap_c = prm[L.V_CASE] / bc
     # accumulator: polytropic gas volume, empty below the precharge (smooth)
-    cap_acc = _cap_acc(pacc, k0t, prm)
+    cap_acc = 1.0 if ports else _cap_acc(pacc, k0t, prm)  # ports: a held reservoir, unused
     net_c = dy[i_pc]
     net_acc = dy[i_acc]
     dy[i_pc] = net_c / r_c / cap_c
@@ -1119,12 +1144,17 @@ def _check(
     rho: float,
     cd: float,
     dpl: float,
+    wj: bool,
 ) -> tuple[float, float, float]:
     """Re-feeding check valve (physics.components opening and area, orifice law): flow and
     its derivatives w.r.t. the flow pressure difference and the opening pressure difference
-    (central difference of the opening). [m3/s], [m3/(s Pa)], [m3/(s Pa)]"""
+    (central difference of the opening; only for the Jacobian, ``wj``, else zeros). [m3/s],
+    [m3/(s Pa)], [m3/(s Pa)]"""
     w = 0.25 * (full - crack)
     a = check_valve_area_m2(check_valve_opening(dp, crack, full, w), area, leak)
+    if not wj:
+        q0: float = orifice_flow_m3_s(a, dp, rho, cd, dpl)
+        return q0, 0.0, 0.0
     q, dq, dqa = _orifice(a, dp, rho, cd, dpl)
     d = 1e-3 * (full - crack)
     up = check_valve_area_m2(check_valve_opening(dp + d, crack, full, w), area, leak)
@@ -1142,12 +1172,16 @@ def _relief(
     rho: float,
     cd: float,
     dpl: float,
+    wj: bool,
 ) -> tuple[float, float, float]:
     """Relief valve on an absolute setting (physics.components opening, orifice law) to an
-    outlet at ``p_out``: flow, d q / d(p - p_out), d q / d p through the opening. [m3/s],
-    [m3/(s Pa)], [m3/(s Pa)]"""
+    outlet at ``p_out``: flow, d q / d(p - p_out), d q / d p through the opening (the slopes
+    only for the Jacobian, ``wj``, else zeros). [m3/s], [m3/(s Pa)], [m3/(s Pa)]"""
     w = 0.25 * (full - setting)
     a = area * relief_valve_opening(p, 0.0, setting, full, w)
+    if not wj:
+        q0: float = orifice_flow_m3_s(a, p - p_out, rho, cd, dpl)
+        return q0, 0.0, 0.0
     q, dq, dqa = _orifice(a, p - p_out, rho, cd, dpl)
     d = 1e-3 * (full - setting)
     up = area * relief_valve_opening(p + d, 0.0, setting, full, w)
@@ -1181,6 +1215,21 @@ def _orifice(
     g: float = orifice_flow_slope_m3_s_pa(area, dp, rho, cd, dpl)
     qa: float = orifice_flow_m3_s(1.0, dp, rho, cd, dpl)
     return q, g, qa
+
+
+@njit(cache=True, inline="always")
+def _orifice_at(
+    area: float, darea: float, dp: float, rho: float, cd: float, dpl: float, wj: bool
+) -> tuple[float, float, float]:
+    """:func:`_orifice` where only what is used is evaluated: no flow through a closed slot
+    (``area = 0`` with no slope: the law is linear in the area, so every term is zero), and
+    the slopes only for the Jacobian. [m3/s], [m3/(s Pa)], [m/s]"""
+    if area == 0.0 and darea == 0.0:
+        return 0.0, 0.0, 0.0
+    if not wj:
+        q: float = orifice_flow_m3_s(area, dp, rho, cd, dpl)
+        return q, 0.0, 0.0
+    return _orifice(area, dp, rho, cd, dpl)
 
 
 @njit(cache=True, inline="always")

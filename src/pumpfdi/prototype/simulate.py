@@ -17,7 +17,6 @@ from dataclasses import asdict, dataclass, replace
 from typing import Any, Final
 
 import numpy as np
-import pandas as pd
 
 from pumpfdi.analysis import sensors as sn
 from pumpfdi.errors import ConfigError, SimulationError
@@ -81,6 +80,14 @@ class SolverSettings:
     of the run: their default stays 1e6 Pa, the scale every shipped profile of those loads
     passes at.
 
+    A chamber's flows are set by its pressure difference to the port it is connected to, so
+    its error scale also grows with that difference: by ``chamber_difference_factor x rtol``
+    times its distance to the nearer port pressure (at most half the port difference), where
+    the chamber is not stiff over the step (the weight ``1 / (1 + |J_ii| h)``): a chamber
+    crossing the dead zone between the kidneys, going 100 bar in a few degrees, is then held
+    to the flow accuracy its 10-100 bar difference needs rather than to 100 Pa, which set
+    the step count (benchmarks/RESULTS.md, "Real-time factor").
+
     Attributes
     ----------
     rtol : float
@@ -100,6 +107,14 @@ class SolverSettings:
     envelope_factor : float
         The run stops with a :class:`~pumpfdi.errors.SimulationError` when the shaft speed or a
         pressure exceeds this multiple of the set's rated maximum. [-]
+    chamber_difference_factor : float
+        Relative tolerance, in units of ``rtol``, on each chamber's pressure difference to the
+        nearer port where the chamber is not stiff over the step; 0 (default) gives the
+        purely absolute pressure tolerance. 30 takes 1.5x fewer steps within the 2 % of the
+        tolerance test, but moves the shipped libraries' indicators by up to 0.8 of their
+        healthy noise scatter (``volumetric_efficiency``, ``q_a_order_k_amp_m3_s``; measured
+        2026-12-18): it becomes the default only together with a rebuild of the libraries
+        (benchmarks/RESULTS.md, "Branch rtf2"). [-]
     """
 
     rtol: float = 1e-4
@@ -108,6 +123,7 @@ class SolverSettings:
     max_port_fraction: float = 0.5
     max_steps_per_s: float = 5e6
     envelope_factor: float = 2.0
+    chamber_difference_factor: float = 0.0
 
     def __post_init__(self) -> None:
         checks = {
@@ -121,6 +137,7 @@ class SolverSettings:
             "max_port_fraction": (self.max_port_fraction, 1e-3, 10.0),
             "max_steps_per_s": (self.max_steps_per_s, 1e3, 1e10),
             "envelope_factor": (self.envelope_factor, 1.0, 100.0),
+            "chamber_difference_factor": (self.chamber_difference_factor, 0.0, 1e4),
         }
         for name, (value, lo, hi) in checks.items():
             if not (math.isfinite(value) and lo <= value <= hi):
@@ -205,6 +222,19 @@ class SolverSettings:
         a[i_xr] = self.rtol * 1e-3
         a[i_vr] = self.rtol * 1e-2
         return a, r
+
+    def difference_tolerances(self, n: int) -> tuple[np.ndarray, np.ndarray]:
+        """Reference states and relative tolerance of the chamber-difference error scale
+        (:func:`pumpfdi.prototype.integrate.integrate`): each chamber refers to the two port
+        states. [-], [-]"""
+        i_pa, i_pb = L.offsets(n)[:2]
+        ns = L.n_states(n)
+        ref = np.full((ns, 2), -1, dtype=np.int64)
+        rel = np.zeros(ns)
+        ref[L.P0 : L.P0 + n, 0] = i_pa
+        ref[L.P0 : L.P0 + n, 1] = i_pb
+        rel[L.P0 : L.P0 + n] = self.chamber_difference_factor * self.rtol
+        return ref, rel
 
     def atol(self, n: int) -> np.ndarray:
         """Absolute tolerance per state (SI). [state units]"""
@@ -365,9 +395,9 @@ def simulate(
     imbalance = mass_imbalance(ts, ys, outs, model.prm, model.n_pistons)
     truth = _channels(ts, ys, outs, model.n_pistons, load_name)
     if over > 1:
-        truth = sn.antialias_decimate(truth, over, n_samples)
-    specs = sn.sensor_specs([c for c in truth.columns if c != "time_s"], sensors, sensor_overrides)
-    data = sn.measure(truth, specs, seed)
+        truth = sn.antialias_decimate_columns(truth, over, n_samples)
+    specs = sn.sensor_specs([c for c in truth if c != "time_s"], sensors, sensor_overrides)
+    data = sn.measure_columns(truth, specs, seed)
     meta = {
         "source": "simulation",
         "pump_id": pset.id,
@@ -401,7 +431,8 @@ def simulate(
         "actuator": asdict(actuator or ActuatorSpec()) if load_name == "actuator" else None,
         "citations": list(CITATIONS),
     }
-    return Run(data, meta, truth)
+    # the Run builds its pandas tables when first used (start-up of ``pumpfdi simulate``)
+    return Run.from_columns(data, meta, truth, copy=False)
 
 
 def _check_envelope(
@@ -523,7 +554,9 @@ def _integrate(
     kinks = slot_kinks_rad(pump)
     atol, rtol = settings.tolerances(n)
     max_angle = settings.max_port_fraction * pump.geometry.port_width_rad
-    cfg = ig.stepper(rtol, atol, settings.max_step_s, max_angle, kinks, limits)
+    diff_ref, diff_rtol = settings.difference_tolerances(n)
+    cfg = ig.stepper(rtol, atol, settings.max_step_s, max_angle, kinks, limits, diff_ref,
+                     diff_rtol)  # fmt: skip
     # sample 0: the initial state
     from pumpfdi.prototype.rhs import evaluate
 
@@ -597,8 +630,11 @@ def _stop_reason(stats: np.ndarray, n: int, limits: np.ndarray, settings: Solver
 _FILTER_PAD_SAMPLES = 16
 
 
-def _channels(ts: np.ndarray, ys: np.ndarray, outs: np.ndarray, n: int, load: str) -> pd.DataFrame:
-    """Canonical-channel table (noise-free) from states and algebraic outputs."""
+def _channels(
+    ts: np.ndarray, ys: np.ndarray, outs: np.ndarray, n: int, load: str
+) -> dict[str, np.ndarray]:
+    """Canonical channels (noise-free) from states and algebraic outputs, one contiguous
+    float64 array each (the layout a pandas table gives its columns)."""
     _, _, i_pc, i_acc, _, _, i_xr, _ = L.offsets(n)
     cols: dict[str, np.ndarray] = {
         "time_s": ts,
@@ -618,4 +654,4 @@ def _channels(ts: np.ndarray, ys: np.ndarray, outs: np.ndarray, n: int, load: st
         cols["jack_pos_m"] = ys[:, i_xr]
     for i in range(n):
         cols[f"p_chamber_{i}_pa"] = ys[:, L.P0 + i]
-    return pd.DataFrame(cols)
+    return {k: np.array(v, dtype=np.float64, order="C") for k, v in cols.items()}

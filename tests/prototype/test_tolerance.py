@@ -30,29 +30,22 @@ CASES = [
         overrides=(("fluid.air_fraction", 0.02),),
         kwargs=(("duration_s", 0.1),),
     ),
-    Case(
-        "swash-10 low pressure",
-        pump="swash-10",
-        profile="constant",
-        kwargs=(
-            ("speed_rad_s", 1500 * RPM),
-            ("p_a_pa", 20e5),
-            ("p_b_pa", 2e5),
-            ("duration_s", 0.5),
-        ),
-    ),
-    # failed at the fixed 1e6 Pa pressure scale (q_a_ripple 0.0868 vs 0.0839, 1.43 of the
-    # allowed difference); passes with the scale taken from the 18 bar port difference
-    Case(
-        "swash-9-71cc low pressure",
-        pump="swash-9-71cc",
-        profile="constant",
-        kwargs=(
-            ("speed_rad_s", 1500 * RPM),
-            ("p_a_pa", 20e5),
-            ("p_b_pa", 2e5),
-            ("duration_s", 0.5),
-        ),
+    # swash-9-71cc failed at the fixed 1e6 Pa pressure scale (q_a_ripple 0.0868 vs 0.0839,
+    # 1.43 of the allowed difference); passes with the scale taken from the 18 bar port
+    # difference
+    *(
+        Case(
+            f"{pump} low pressure",
+            pump=pump,
+            profile="constant",
+            kwargs=(
+                ("speed_rad_s", 1500 * RPM),
+                ("p_a_pa", 20e5),
+                ("p_b_pa", 2e5),
+                ("duration_s", 0.5),
+            ),
+        )
+        for pump in ("swash-10", "swash-9-71cc")
     ),
 ]
 

@@ -33,7 +33,9 @@ SAMPLE: dict[str, Any] = {
     "static_load_rating_n": 6550.0, "axial_load_factor": 1.6, "r1": 4e-7, "r2": 1.7,
     "r3": 1.9e-12, "s1": 3.2e-3, "s2": 30.0, "s3": 1.9e-12, "rolling_torque_n_m": 0.03,
     "sliding_variable_n_m": 0.6, "piston_thrust_n": 4.2e3, "piston_thrust_x_n": -1.1e3,
-    "piston_thrust_y_n": 2.6e3, "tilt_angle_rad": 0.218,
+    "piston_thrust_y_n": 2.6e3, "tilt_angle_rad": 0.218, "pitch_radius_m": 0.01465,
+    "bearing_span_m": 0.025, "load_offset_m": 0.010, "force_x_n": 120.0, "force_y_n": -830.0,
+    "moment_x_n_m": 14.0, "moment_y_n_m": -9.5,
     # components
     "p_pa": 100e5, "precharge_pressure_pa": 50e5, "gas_volume_m3": 0.5e-3,
     "polytropic_index": 1.3, "smoothing_pa": 1e4, "fluid_volume_m3": 0.2e-3, "dp_pa": 1.2e5,

@@ -9,13 +9,13 @@ from __future__ import annotations
 
 import math
 
-import numba
 import numpy as np
 import pytest
 
 import pumpfdi
 from pumpfdi.physics.bearings import (
     bent_axis_shaft_bearing_loads_n,
+    overhung_shaft_reactions_n,
     swash_plate_shaft_bearing_loads_n,
 )
 from pumpfdi.physics.fluid import walther_kinematic_viscosity_m2_s
@@ -53,21 +53,81 @@ def test_swash_plate_radial_shaft_load_is_the_sum_of_the_side_forces() -> None:
     assert out["shaft_radial_n"][0] == pytest.approx(out["shaft_radial_n"][1], rel=1e-12)
 
 
-def test_bent_axis_loads_are_the_old_expressions_bit_for_bit() -> None:
-    # eha-mbd7 results must not change (the shipped library rests on them): the kernel
-    # compiled as the right-hand side compiles it equals the expressions it replaced exactly
-    @numba.njit
-    def old(s: float, x: float, y: float, a: float) -> tuple[float, float]:
-        return s * math.cos(a), math.sqrt(x * x + y * y + 1.0) * math.sin(a)
+def test_bent_axis_bearing_loads_equal_the_vibro_statics_of_the_drive_flange() -> None:
+    # one resolution of the rod forces: the prototype's kernel (ODC-referenced angles, sums
+    # of F_i) against the vibroacoustic chain's drive_flange_loads + shaft_bearing_reactions_n
+    # (its frame has the outer dead centre at theta = phi + pi/2, vibro/excitation.py) on
+    # random chamber pressures; only the 1 N^2 regularisation differs (it adds 1/(2|F|) N:
+    # below 5e-3 N at |F| >= 100 N)
+    from pumpfdi.physics.vibroacoustics import drive_flange_loads, shaft_bearing_reactions_n
 
-    @numba.njit
-    def new(s: float, x: float, y: float, a: float) -> tuple[float, float]:
-        ax, rad = bent_axis_shaft_bearing_loads_n(s, x, y, a)
-        return ax, rad
+    eha = pumpfdi.load_pump("eha-mbd7")
+    g, b = eha.geometry, eha.bearings
+    n = g.n_pistons
+    rng = np.random.default_rng(11)
+    for _ in range(20):
+        th = rng.uniform(0.0, 2 * math.pi)
+        p = rng.uniform(0.0, 300e5, n)
+        phi = th + 2 * math.pi * np.arange(n) / n
+        f = p * g.piston_area_m2
+        ax, near, far = bent_axis_shaft_bearing_loads_n(
+            f.sum(), (f * np.cos(phi)).sum(), (f * np.sin(phi)).sum(), g.tilt_angle_rad,
+            g.pitch_radius_m, b.bearing_span_m, b.load_offset_m,
+        )  # fmt: skip
+        fy, fz, mx, my, _ = drive_flange_loads(
+            p, g.piston_area_m2, g.pitch_radius_m, phi + 0.5 * math.pi, g.tilt_angle_rad
+        )
+        nx, ny, fx2, fy2 = shaft_bearing_reactions_n(0.0, fy, mx, my, b.bearing_span_m,
+                                                     b.load_offset_m)  # fmt: skip
+        assert ax == pytest.approx(float(fz), rel=1e-12)
+        assert near == pytest.approx(math.hypot(nx, ny), rel=1e-9, abs=5e-3)
+        assert far == pytest.approx(math.hypot(fx2, fy2), rel=1e-9, abs=5e-3)
+        assert min(near, far) > 100.0
 
-    rng = np.random.default_rng(7)
-    for s, x, y, a in rng.uniform([-1e5, -1e5, -1e5, 0.0], [1e5, 1e5, 1e5, 0.7], (200, 4)):
-        assert new(s, x, y, a) == old(s, x, y, a)
+
+def test_bent_axis_bearing_reactions_balance_force_and_moment() -> None:
+    # statics of the overhung shaft: the two reactions (vectors, unregularised) balance the
+    # lateral force sin(alpha) S and the moment about the near bearing, for any thrust
+    a_tilt, r, span, off = 0.35, 0.0147, 0.025, 0.010
+    rng = np.random.default_rng(5)
+    for s, tx, ty in rng.uniform(-5e4, 5e4, (50, 3)):
+        f_y = math.sin(a_tilt) * s
+        m_x = math.cos(a_tilt) * r * tx
+        m_y = math.cos(a_tilt) * r * ty
+        nx, ny, fx, fy = overhung_shaft_reactions_n(0.0, f_y, m_x, m_y, span, off)
+        # force balance: the housing receives the applied load
+        assert nx + fx == pytest.approx(0.0, abs=1e-9 * abs(s) + 1e-9)
+        assert ny + fy == pytest.approx(f_y, rel=1e-12, abs=1e-9)
+        # moment balance about the near bearing (z = 0; far bearing at z = -L, load at +a):
+        # the far reaction on the shaft, R2 = -far, satisfies L R2y = a F_y - M_x and
+        # L R2x = a F_x + M_y (the kernel's Notes; Shigley ch. 3)
+        assert -span * fy == pytest.approx(off * f_y - m_x, rel=1e-9, abs=1e-6)
+        assert -span * fx == pytest.approx(m_y, rel=1e-9, abs=1e-6)
+    # with no moment arm (R = 0) the bearings share the lateral force by the levers of an
+    # overhung load, 1 + a/L and a/L (abs 1e-3 N: the 1 N^2 regularisation adds 1/(2|F|) N)
+    _, near, far = bent_axis_shaft_bearing_loads_n(1e4, 3e3, 4e3, a_tilt, 0.0, span, off)
+    assert near == pytest.approx(math.sin(a_tilt) * 1e4 * (1 + off / span), abs=1e-3)
+    assert far == pytest.approx(math.sin(a_tilt) * 1e4 * off / span, abs=1e-3)
+
+
+def test_eha_bearings_carry_the_moment_couple_at_the_test_point() -> None:
+    # hand value, eha-mbd7 (R = 14.65 mm, alpha = 20 deg, L = 25 mm, a = 10 mm): pistons
+    # 0-2 (phi = 0, 51.4, 102.9 deg) at 200 bar above the case, A = 38.48 mm2 -> F = 769.7 N
+    # each, S = 2309 N, sum F cos = 769.7 (1 + 0.6235 - 0.2225) = 1078.3 N, sum F sin =
+    # 769.7 (0 + 0.7818 + 0.9749) = 1352.1 N. F_Y = 0.3420 S = 789.8 N; k = cos(alpha) R / L
+    # = 0.5506; near = (k 1352.1, 789.8 * 1.4 - k 1078.3) = (744.5, 512.0) -> 903.5 N;
+    # far = (-744.5, -(789.8 * 0.4 - k 1078.3)) = (-744.5, 277.8) -> 794.6 N. The old model
+    # gave sin(alpha) |T| = 0.342 * 1730.4 = 591.9 N x (1.4, 0.4) = (828.6, 236.8) N.
+    eha = pumpfdi.load_pump("eha-mbd7")
+    g = eha.geometry
+    p = np.array([[200e5] * 3 + [0.0] * (g.n_pistons - 3)])
+    out = piston_thrust_loads(eha, [0.0], p, 0.0)
+    f = 200e5 * (g.piston_area_m2 + math.pi * g.piston_radius_m
+                 * np.asarray(eha.leakage.piston_clearance_m))  # fmt: skip
+    assert f[0] == pytest.approx(769.7, rel=1e-2)  # the gap annulus adds 0.3 %
+    scale = f[:3].sum() / (3 * 769.7)
+    assert out["bearing_near_radial_n"][0] == pytest.approx(903.5 * scale, rel=2e-3)
+    assert out["bearing_far_radial_n"][0] == pytest.approx(794.6 * scale, rel=2e-3)
 
 
 def _torque(pump: pumpfdi.ParameterSet, swash: float) -> tuple[float, np.ndarray, np.ndarray]:
@@ -102,13 +162,18 @@ def test_assembled_model_loads_the_bearings_by_pump_type() -> None:
     p = y[L.P0 : L.P0 + n][None, :]
     loads = piston_thrust_loads(sw, [y[L.TH]], p, 2e5)
     nu = walther_kinematic_viscosity_m2_s(313.15, prm[L.WAL_A], prm[L.WAL_B])
-    fa_s, fr_s = 0.0, float(loads["shaft_radial_n"][0])
+    fa_s = 0.0
+    fn_s = float(loads["bearing_near_radial_n"][0])
+    ff_s = float(loads["bearing_far_radial_n"][0])
     phi = y[L.TH] + 2 * math.pi * np.arange(n) / n
     f = (p[0] - 2e5) * (prm[L.A_P] + math.pi * prm[L.R_P] * build_arrays(sw).clearance_m)
-    fa_b, fr_b = bent_axis_shaft_bearing_loads_n(
-        f.sum(), (f * np.cos(phi)).sum(), (f * np.sin(phi)).sum(), BETA
-    )
-    expected = _bearings(157.0, nu, fr_s, fa_s, prm) - _bearings(157.0, nu, fr_b, fa_b, prm)
+    b = sw.bearings
+    fa_b, fn_b, ff_b = bent_axis_shaft_bearing_loads_n(
+        f.sum(), (f * np.cos(phi)).sum(), (f * np.sin(phi)).sum(), BETA,
+        sw.geometry.pitch_radius_m, b.bearing_span_m, b.load_offset_m,
+    )  # fmt: skip
+    expected = (_bearings(157.0, nu, fn_s, ff_s, fa_s, prm)
+                - _bearings(157.0, nu, fn_b, ff_b, fa_b, prm))  # fmt: skip
     # same compiled laws on the same inputs: round-off only (1e-9 of the torque difference)
     assert tq_swash - tq_bent == pytest.approx(expected, rel=1e-6, abs=1e-12)
     assert abs(expected) > 1e-4  # the swash plate removes the 24.8 kN axial load: not zero
@@ -187,3 +252,49 @@ def test_run_piston_thrust_loads_of_a_swash_plate_run() -> None:
         run_piston_thrust_loads(run, pumpfdi.load_pump("swash-10").with_overrides(
             {"geometry.n_pistons": 11, "leakage.piston_clearance_m": [20e-6] * 11,
              "leakage.piston_eccentricity_ratio": [0.2] * 11}))  # fmt: skip
+
+
+def test_bent_axis_bearing_torque_jacobian_terms_match_finite_differences() -> None:
+    # the bent-axis bearing reactions (force and moment couple) in the torque-drive Jacobian:
+    # isolated as the difference between the bearing multiplier 1 and 0 (every other term
+    # identical), d(torque row)/d(p_i, p_c, theta) of that difference against central
+    # differences of the residual
+    pump = pumpfdi.load_pump("eha-mbd7")
+    m = build_arrays(pump)
+    n = m.n_pistons
+    ns = L.n_states(n)
+    pt = np.array([0.0])
+    pv = np.zeros((1, len(L.PROFILE_COLUMNS)))
+    pv[0, [L.C_SPEED, L.C_TORQUE, L.C_TEMP, L.C_ORIF]] = [628.0, 3.0, 313.15, 1.5e-6]
+    rng = np.random.default_rng(4)
+    y = np.zeros(ns)
+    i_pa, i_pb, i_pc, i_acc, *_ = L.offsets(n)
+    y[L.TH], y[L.OM] = 0.53, 628.0
+    y[L.P0 : L.P0 + n] = 120e5 + 80e5 * rng.standard_normal(n)
+    y[[i_pa, i_pb, i_pc, i_acc]] = [200e5, 50e5, 2.2e5, 50e5]
+
+    def row(yy: np.ndarray, mult: float, wj: bool) -> tuple[float, np.ndarray]:
+        prm = m.prm.copy()
+        prm[L.BR_MULT] = mult
+        f, jac = np.zeros(ns), np.zeros((ns, ns))
+        cm = m.compiled(pt, pv, L.LOAD_ORIFICE, L.DRIVE_TORQUE, prm=prm)
+        evaluate(0.0, yy, cm, f, jac, np.zeros(L.N_OUT), wj)
+        return float(f[L.OM]), jac[L.OM].copy()
+
+    diff_jac = row(y, 1.0, True)[1] - row(y, 0.0, True)[1]
+    cols = [*range(L.P0, L.P0 + n), i_pc, L.TH]
+    scale = np.max(np.abs(diff_jac[L.P0 : L.P0 + n]))
+    assert scale > 0.0  # the terms exist
+    for j in cols:
+        h = 1e-4 if j == L.TH else 1e2
+        up, dn = y.copy(), y.copy()
+        up[j] += h
+        dn[j] -= h
+        fd = ((row(up, 1.0, False)[0] - row(up, 0.0, False)[0])
+              - (row(dn, 1.0, False)[0] - row(dn, 0.0, False)[0])) / (2 * h)  # fmt: skip
+        # the Jacobian's bearing slopes are central differences of the SKF kernels (step 1e-4
+        # of the load): 1e-3 relative, or 1e-5 of the largest pressure term where ~0
+        assert diff_jac[j] == pytest.approx(fd, rel=1e-3, abs=1e-5 * scale), j
+    # the reactions turn with the shaft (the moment couple): the angle column is not small,
+    # measured 2.8e6 x the largest pressure term (Pa/rad), i.e. ~28 bar per radian
+    assert abs(diff_jac[L.TH]) > 1e5 * scale

@@ -76,3 +76,29 @@ def test_low_rate_output_does_not_simulate_long_filter_padding():
     # issue 14 item 5: a 1 Hz output with the 8x filter simulated 16 extra output periods
     run = pumpfdi.simulate("eha-mbd7", duration_s=0.05, sample_rate_hz=20.0, sensors="ideal")
     assert run.meta["simulated_s"] <= 0.05 * 1.06 + 1e-9  # padding <= 5 % of the duration
+
+
+def test_model_overrides_replace_a_packed_constant_and_are_recorded():
+    # bearing_k_rs is an "assumed:" row of the parameter table (no input field): the override
+    # must reach the compiled model and be recorded in the Run for traceability. K_rs is the
+    # SKF replenishment/starvation constant: phi_rs = exp(-K_rs nu n (d + D) sqrt(K_Z /
+    # (2 (D - d)))) scales the rolling moment down (SKF General Catalogue 6000/I EN, 2008,
+    # p. 98; physics.bearings.kinematic_replenishment_factor), so a larger K_rs lowers the
+    # mean shaft torque of the turning pump
+    kw = dict(duration_s=0.01, sensors="ideal", antialias=0)
+    base = pumpfdi.simulate("eha-mbd7", "constant", **kw)
+    k_rs = 10.0 * 3e-8  # 10x the table's 3e-8
+    more = pumpfdi.simulate("eha-mbd7", "constant", model_overrides={"bearing_k_rs": k_rs}, **kw)
+    assert more.meta["model_overrides"] == {"bearing_k_rs": k_rs}
+    assert base.meta["model_overrides"] == {}
+    assert more["torque_shaft_nm"].mean() < base["torque_shaft_nm"].mean()
+
+
+@pytest.mark.parametrize(
+    ("overrides", "message"),
+    [({"no_such_slot": 1.0}, "not a compiled-model parameter"),
+     ({"bearing_k_rs": float("nan")}, "not a finite number")],
+)  # fmt: skip
+def test_model_overrides_refused_with_one_line(overrides, message):
+    with pytest.raises(ConfigError, match=message):
+        pumpfdi.simulate("eha-mbd7", duration_s=0.001, model_overrides=overrides)

@@ -91,8 +91,8 @@ def test_torque_at_equal_pressures_is_friction_only(pump, theta, omega):
     film = leakage_conductances(pump, TEMP_K).film_m
     barrel = float(barrel_viscous_moment_n_m(omega, film, mu, g.r1_m, g.r2_m, g.r3_m, g.r4_m))
     nu = mu / float(prm[L.RHO_REF])  # kinematic viscosity at the reference density (40 degC)
-    f_radial = math.sin(g.tilt_angle_rad)  # sqrt(0 + 0 + 1) N: the regularised zero load
-    bearings = float(_bearings(omega, nu, f_radial, 0.0, prm))
+    # zero thrust: each bearing's regularised radial load is sqrt(0 + 0 + 1) = 1 N
+    bearings = float(_bearings(omega, nu, 1.0, 1.0, 0.0, prm))
     want = drag + barrel + bearings
     # rel 1e-6: nu here uses the reference density (the model's density at 40 degC and 1 atm
     # equals it to 1e-9); drag and the barrel moment dominate, each > 10x the tolerance

@@ -24,6 +24,9 @@ CASES = [
     Case("preflight 60 degC", kwargs=(("temp_k", 333.15),)),
     Case("preflight piston_bore_wear=1", faults=(("piston_bore_wear", 1.0),)),
     Case("preflight distribution_plate_wear=1", faults=(("distribution_plate_wear", 1.0),)),
+    # failed at the 1e6 Pa scale of the orifice load (q_a_order_k_amp_m3_s 131 % off, one slot
+    # transition per revolution in the 3000 rpm hold); passes at PRESSURE_SCALE_OUTCOME_PA
+    Case("preflight piston_bore_wear_all=1", faults=(("piston_bore_wear_all", 1.0),)),
     Case(
         "constant 2% air",
         profile="constant",
@@ -94,6 +97,7 @@ def test_chamber_difference_tolerance_saves_steps():
     kw = dict(duration_s=0.03, sensors="ideal", antialias=0)
     new = pumpfdi.simulate("eha-mbd7", "constant", solver=SolverSettings(
         chamber_difference_factor=30.0), **kw).meta["solver_stats"]  # fmt: skip
-    old = pumpfdi.simulate("eha-mbd7", "constant", **kw).meta["solver_stats"]  # default 0
+    old = pumpfdi.simulate("eha-mbd7", "constant", solver=SolverSettings(
+        chamber_difference_factor=0.0), **kw).meta["solver_stats"]  # fmt: skip
     attempts = (old["steps"] + old["rejected"]) / (new["steps"] + new["rejected"])
     assert attempts > 1.2, (old, new)

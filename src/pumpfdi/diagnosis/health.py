@@ -70,7 +70,11 @@ from pumpfdi.diagnosis.mvm import (
     slot_geometry,
 )
 from pumpfdi.params import ParameterSet
-from pumpfdi.physics.bearings import bearing_friction_torque_n_m
+from pumpfdi.physics.bearings import (
+    bearing_friction_torque_n_m,
+    bent_axis_shaft_bearing_loads_n,
+    swash_plate_shaft_bearing_loads_n,
+)
 from pumpfdi.physics.components import accumulator_capacitance_m3_pa, check_valve_area_m2
 from pumpfdi.physics.fluid import effective_bulk_modulus_pa, walther_kinematic_viscosity_m2_s
 from pumpfdi.physics.gaps import (
@@ -309,8 +313,16 @@ def mechanical_loss_torque_n_m(
         w, lc.film_m, mu, _p(prm, "r1_m"), _p(prm, "r2_m"), _p(prm, "r3_m"), _p(prm, "r4_m")
     )
     tilt = _p(prm, "tilt_angle_rad")
-    f_axial = fax * math.cos(tilt)
-    f_radial = np.sqrt(frx * frx + fry * fry + 1.0) * math.sin(tilt)
+    # the bearing loads by pump type, the kernels the right-hand side calls (prototype/rhs.py)
+    if _p(prm, "swash_plate") > 0.5:
+        f_axial, f_lat = swash_plate_shaft_bearing_loads_n(fax, tilt)
+        f_near = _p(prm, "bearing_near_share") * f_lat
+        f_far = _p(prm, "bearing_far_share") * f_lat
+    else:
+        f_axial, f_near, f_far = bent_axis_shaft_bearing_loads_n(
+            fax, frx, fry, tilt, rpitch, _p(prm, "bearing_span_m"),
+            _p(prm, "bearing_load_offset_m"),
+        )  # fmt: skip
     kw = {
         "static_load_rating_n": _p(prm, "bearing_static_load_rating_n"),
         "axial_load_factor": _p(prm, "bearing_axial_load_factor"),
@@ -322,12 +334,8 @@ def mechanical_loss_torque_n_m(
     bt = pump.bearings.type
     d_in = _p(prm, "bearing_bore_m")
     d_out = _p(prm, "bearing_outer_diameter_m")
-    near = bearing_friction_torque_n_m(
-        w, nu, _p(prm, "bearing_near_share") * f_radial, f_axial, bt, d_in, d_out, **kw
-    )
-    far = bearing_friction_torque_n_m(
-        w, nu, _p(prm, "bearing_far_share") * f_radial, 0.0, bt, d_in, d_out, **kw
-    )
+    near = bearing_friction_torque_n_m(w, nu, f_near, f_axial, bt, d_in, d_out, **kw)
+    far = bearing_friction_torque_n_m(w, nu, f_far, 0.0, bt, d_in, d_out, **kw)
     m_bear = -_p(prm, "bearing_multiplier") * (near + (_p(prm, "bearing_count") - 1.0) * far)
     total = loss + m_visc + m_bear
     return np.asarray(np.mean(total, axis=1), dtype=float)

@@ -61,6 +61,7 @@ __all__ = [
     "deep_groove_ball_moments_n_m",
     "inlet_shear_heating_factor",
     "kinematic_replenishment_factor",
+    "overhung_shaft_reactions_n",
     "skf_friction_torque_n_m",
     "sliding_friction_coefficient",
     "swash_plate_shaft_bearing_loads_n",
@@ -625,51 +626,142 @@ def skf_friction_torque_n_m(
 
 
 @jitable
+def overhung_shaft_reactions_n(
+    force_x_n: Any,
+    force_y_n: Any,
+    moment_x_n_m: Any,
+    moment_y_n_m: Any,
+    bearing_span_m: Any,
+    load_offset_m: Any,
+) -> tuple[Any, Any, Any, Any]:
+    """Radial loads that two shaft bearings pass to the housing (statics of an overhung shaft).
+
+    Parameters
+    ----------
+    force_x_n : float or ndarray
+        Transverse load on the shaft at the load plane, ``x``. [N]
+    force_y_n : float or ndarray
+        Same, ``y``. [N]
+    moment_x_n_m : float or ndarray
+        Moment applied at the load plane about ``x``. [N m]
+    moment_y_n_m : float or ndarray
+        Moment about ``y``. [N m]
+    bearing_span_m : float
+        Distance ``L`` between the bearing centres. [m]
+    load_offset_m : float
+        Distance ``a`` from the near bearing to the load plane, outside the span. [m]
+
+    Returns
+    -------
+    near_x_n : float or ndarray
+        Load of the near bearing (at ``z = 0``) on the housing, ``x``. [N]
+    near_y_n : float or ndarray
+        Same, ``y``. [N]
+    far_x_n : float or ndarray
+        Load of the far bearing (at ``z = -L``) on the housing, ``x``. [N]
+    far_y_n : float or ndarray
+        Same, ``y``. [N]
+
+    Notes
+    -----
+    Rigid shaft on two simple supports, load at ``z = a`` (force and moment balance; e.g.
+    Shigley's *Mechanical Engineering Design*, 10th ed., ch. 3, statics of a shaft): the
+    reactions on the shaft are
+
+    .. math::
+        R_{2x} = (a F_x + M_y)/L, \\; R_{1x} = -F_x - R_{2x}, \\quad
+        R_{2y} = (a F_y - M_x)/L, \\; R_{1y} = -F_y - R_{2y}
+
+    and the housing receives ``-R``. The axial load is carried by the locating bearing and is
+    not split here. Plain arithmetic: compiles for the right-hand side and broadcasts over
+    arrays for the vibroacoustic chain
+    (:func:`pumpfdi.physics.vibroacoustics.shaft_bearing_reactions_n`).
+
+    Examples
+    --------
+    >>> [float(v) for v in overhung_shaft_reactions_n(0.0, 100.0, 0.0, 0.0, 0.1, 0.05)]
+    [0.0, 150.0, -0.0, -50.0]
+    """
+    r2x = (load_offset_m * force_x_n + moment_y_n_m) / bearing_span_m
+    r2y = (load_offset_m * force_y_n - moment_x_n_m) / bearing_span_m
+    return force_x_n + r2x, force_y_n + r2y, -r2x, -r2y
+
+
+@jitable
 def bent_axis_shaft_bearing_loads_n(
-    piston_thrust_n: Any, piston_thrust_x_n: Any, piston_thrust_y_n: Any, tilt_angle_rad: Any
-) -> tuple[Any, Any]:
-    """Axial and radial load of the piston thrust on the shaft bearings of a bent-axis pump.
+    piston_thrust_n: Any,
+    piston_thrust_x_n: Any,
+    piston_thrust_y_n: Any,
+    tilt_angle_rad: Any,
+    pitch_radius_m: Any,
+    bearing_span_m: Any,
+    load_offset_m: Any,
+) -> tuple[Any, Any, Any]:
+    """Axial load and the two bearings' radial loads of the piston thrust of a bent-axis pump.
 
     Parameters
     ----------
     piston_thrust_n : float or ndarray
-        Sum of the piston forces ``sum F_i`` along the cylinder-block axis. [N]
+        Sum of the piston forces ``S = sum F_i`` along the cylinder-block axis. [N]
     piston_thrust_x_n : float or ndarray
-        ``sum F_i cos(phi_i)`` (piston angles ``phi_i``). [N]
+        ``sum F_i cos(phi_i)`` (piston angles ``phi_i`` from each piston's outer dead
+        centre, the prototype's convention). [N]
     piston_thrust_y_n : float or ndarray
         ``sum F_i sin(phi_i)``. [N]
     tilt_angle_rad : float or ndarray
         Bent-axis angle ``alpha``. [rad]
+    pitch_radius_m : float
+        Radius ``R`` of the rods' ball joints on the drive flange. [m]
+    bearing_span_m : float
+        Distance ``L`` between the bearing centres. [m]
+    load_offset_m : float
+        Distance ``a`` from the near bearing to the drive flange, outside the span. [m]
 
     Returns
     -------
     axial_n : float or ndarray
-        ``cos(alpha) sum F_i``: the rods push the drive flange, which is part of the shaft. [N]
-    radial_n : float or ndarray
-        ``sin(alpha) sqrt((sum F_i cos phi_i)^2 + (sum F_i sin phi_i)^2 + 1 N^2)``. [N]
+        ``cos(alpha) S``: the rods push the drive flange, which is part of the shaft. [N]
+    near_radial_n : float or ndarray
+        Magnitude of the near bearing's radial load (regularised, ``sqrt(x^2 + y^2 + 1 N^2)``). [N]
+    far_radial_n : float or ndarray
+        Same for the far bearing. [N]
 
     Notes
     -----
-    The piston rods pass the thrust to the drive flange on the shaft (``003`` sub-model 1,
-    first-order bent-axis kinematics of Ivantysyn & Ivantysynova (2001) ch. 3): the component
-    along the shaft, ``F_i cos(alpha)``, loads the locating bearing; the transverse component
-    ``F_i sin(alpha)`` loads the bearing pair. This is the prototype's bent-axis load model as
-    it stood before the pump-type split (kept bit for bit: the shipped eha-mbd7 library rests
-    on it); the 1 N^2 under the root keeps the magnitude smooth at zero load (assumed).
-    :func:`pumpfdi.physics.vibroacoustics.drive_flange_loads` resolves the same forces as
-    vectors for the vibroacoustic chain.
+    Each rod pushes the flange with ``F_i`` along the block axis at its joint on the pitch
+    circle (first-order bent-axis kinematics, Ivantysyn & Ivantysynova (2001) ch. 3; the
+    same resolution as :func:`pumpfdi.physics.vibroacoustics.drive_flange_loads`, whose
+    frame has the outer dead centre at ``theta = phi + pi/2``): a lateral force
+    ``F_Y = sin(alpha) S`` in the tilt plane, the same direction for every piston, the axial
+    force ``cos(alpha) S`` and the moment of the axial components about the flange centre,
+    ``M_X = cos(alpha) R sum F_i cos(phi_i)``, ``M_Y = cos(alpha) R sum F_i sin(phi_i)``.
+    The bearing pair reacts force and moment (:func:`overhung_shaft_reactions_n`). Until
+    2026-12-18 the prototype loaded the bearings with ``sin(alpha) |sum F_i e_i|`` split by
+    the lever shares alone, the magnitude of a rotating vector that is neither the lateral
+    force nor the moment couple (0.5x the near and 0.25x the far bearing's load of eha-mbd7
+    at the test point; the vibroacoustic chain had the statics right). The 1 N^2 under the
+    roots keeps the magnitudes smooth at zero load (assumed).
 
     Examples
     --------
-    >>> ax, rad = bent_axis_shaft_bearing_loads_n(1000.0, 300.0, 400.0, np.pi / 6)
-    >>> round(float(ax), 3), round(float(rad), 3)
-    (866.025, 250.0)
+    >>> ax, near, far = bent_axis_shaft_bearing_loads_n(1000.0, 0.0, 0.0, np.pi / 6, 0.02,
+    ...                                                  0.1, 0.05)
+    >>> round(float(ax), 3), round(float(near), 3), round(float(far), 3)
+    (866.025, 750.001, 250.002)
     """
     axial = piston_thrust_n * np.cos(tilt_angle_rad)
-    radial = np.sqrt(
-        piston_thrust_x_n * piston_thrust_x_n + piston_thrust_y_n * piston_thrust_y_n + 1.0
-    ) * np.sin(tilt_angle_rad)
-    return axial, radial
+    arm = np.cos(tilt_angle_rad) * pitch_radius_m
+    nx, ny, fx, fy = overhung_shaft_reactions_n(
+        0.0 * piston_thrust_n,
+        np.sin(tilt_angle_rad) * piston_thrust_n,
+        arm * piston_thrust_x_n,
+        arm * piston_thrust_y_n,
+        bearing_span_m,
+        load_offset_m,
+    )
+    near = np.sqrt(nx * nx + ny * ny + 1.0)
+    far = np.sqrt(fx * fx + fy * fy + 1.0)
+    return axial, near, far
 
 
 @jitable
@@ -969,5 +1061,6 @@ KERNELS = (
     tapered_roller_moments_n_m,
     skf_friction_torque_n_m,
     bent_axis_shaft_bearing_loads_n,
+    overhung_shaft_reactions_n,
     swash_plate_shaft_bearing_loads_n,
 )

@@ -30,6 +30,8 @@ from typing import Any
 
 import numpy as np
 
+from pumpfdi.physics.bearings import overhung_shaft_reactions_n
+
 __all__ = [
     "drive_flange_loads",
     "modal_receptance_m_n",
@@ -273,20 +275,23 @@ def shaft_bearing_reactions_n(
         R_{2y} = (a F_y - M_x)/L, \\; R_{1y} = -F_y - R_{2y}
 
     and the housing receives ``-R``. The axial load is carried by the locating bearing and is
-    not split here.
+    not split here. The law is :func:`pumpfdi.physics.bearings.overhung_shaft_reactions_n`
+    (the prototype's bearing loads use it too); this is its array form.
 
     Examples
     --------
     >>> [float(v) for v in shaft_bearing_reactions_n(0.0, 100.0, 0.0, 0.0, 0.1, 0.05)]
     [0.0, 150.0, 0.0, -50.0]
     """
-    fx = np.asarray(force_x_n, dtype=np.float64)
-    fy = np.asarray(force_y_n, dtype=np.float64)
-    span = np.asarray(bearing_span_m)
-    a = np.asarray(load_offset_m)
-    r2x = (a * fx + np.asarray(moment_y_n_m)) / span
-    r2y = (a * fy - np.asarray(moment_x_n_m)) / span
-    return fx + r2x, fy + r2y, 0.0 - r2x, 0.0 - r2y
+    nx, ny, fx, fy = overhung_shaft_reactions_n(
+        np.asarray(force_x_n, dtype=np.float64),
+        np.asarray(force_y_n, dtype=np.float64),
+        np.asarray(moment_x_n_m, dtype=np.float64),
+        np.asarray(moment_y_n_m, dtype=np.float64),
+        np.asarray(bearing_span_m, dtype=np.float64),
+        np.asarray(load_offset_m, dtype=np.float64),
+    )
+    return nx, ny, 0.0 + fx, 0.0 + fy
 
 
 def modal_receptance_m_n(

@@ -57,8 +57,11 @@ def piston_thrust_loads(
     dict of ndarray
         ``piston_thrust_n``: ``sum F_i`` with ``F_i = (p_i - p_case)(A_p + pi r_p h_i)`` (the
         piston face and half the gap's annulus, as in the right-hand side);
-        ``shaft_axial_n`` and ``shaft_radial_n``: the loads of the shaft bearings' friction
-        model (before the near/far split of ``bearings.load_offset_m``);
+        ``shaft_axial_n`` and ``shaft_radial_n``: the axial load and the transverse force on
+        the shaft (``sin(alpha) S`` of a bent axis, ``tan(beta) S`` of a swash plate);
+        ``bearing_near_radial_n`` and ``bearing_far_radial_n``: the radial loads of the
+        friction model's near and far bearings (a bent axis adds the moment couple of the
+        rods' axial forces, :func:`~pumpfdi.physics.bearings.bent_axis_shaft_bearing_loads_n`);
         ``swash_plate_axial_n`` and ``swash_plate_transverse_n``: the swash plate's reaction
         ``F_Z2 = sum F_i`` and ``|F_Y2| = tan(beta) |sum F_i|`` (``000`` eq. 2; zero for a
         bent-axis pump, whose drive flange is part of the shaft). [N]
@@ -94,19 +97,27 @@ def piston_thrust_loads(
     phi = th[:, None] + 2.0 * math.pi * np.arange(n)[None, :] / n
     total = force.sum(axis=1)
     tilt = g.tilt_angle_rad
+    b = pump.bearings
     if g.kinematics == "swash-plate":
         axial, radial = swash_plate_shaft_bearing_loads_n(total, tilt)
+        near = radial * (1.0 + b.load_offset_m / b.bearing_span_m)
+        far = radial * (b.load_offset_m / b.bearing_span_m)
         plate_axial = total
         plate_transverse = math.tan(tilt) * np.abs(total)
     else:
         fx = (force * np.cos(phi)).sum(axis=1)
         fy = (force * np.sin(phi)).sum(axis=1)
-        axial, radial = bent_axis_shaft_bearing_loads_n(total, fx, fy, tilt)
+        axial, near, far = bent_axis_shaft_bearing_loads_n(
+            total, fx, fy, tilt, g.pitch_radius_m, b.bearing_span_m, b.load_offset_m
+        )
+        radial = math.sin(tilt) * np.sqrt(total * total + 1.0)
         plate_axial = plate_transverse = np.zeros_like(total)
     return {
         "piston_thrust_n": total,
         "shaft_axial_n": np.asarray(axial, dtype=np.float64) + np.zeros_like(total),
         "shaft_radial_n": np.asarray(radial, dtype=np.float64),
+        "bearing_near_radial_n": np.asarray(near, dtype=np.float64),
+        "bearing_far_radial_n": np.asarray(far, dtype=np.float64),
         "swash_plate_axial_n": np.asarray(plate_axial, dtype=np.float64),
         "swash_plate_transverse_n": np.asarray(plate_transverse, dtype=np.float64),
     }

@@ -997,45 +997,67 @@ def _shaft(
         # drive flange, a swash plate reacts it and passes only tan(beta) sum F_i to the shaft
         swash = prm[L.SWASH] > 0.5
         if swash:
-            f_axial, f_radial = swash_plate_shaft_bearing_loads_n(f_ax_sum, prm[L.TILT])
+            f_axial, f_lat = swash_plate_shaft_bearing_loads_n(f_ax_sum, prm[L.TILT])
+            f_near = prm[L.BR_NEAR] * f_lat
+            f_far = prm[L.BR_FAR] * f_lat
         else:
-            f_axial, f_radial = bent_axis_shaft_bearing_loads_n(f_ax_sum, f_rx, f_ry, prm[L.TILT])
-        m_bear = _bearings(om, nu, f_radial, f_axial, prm)  # as the motor sees it
+            f_axial, f_near, f_far = bent_axis_shaft_bearing_loads_n(
+                f_ax_sum, f_rx, f_ry, prm[L.TILT], prm[L.PITCH_R], prm[L.BR_SPAN],
+                prm[L.BR_OFFSET],
+            )  # fmt: skip
+        m_bear = _bearings(om, nu, f_near, f_far, f_axial, prm)  # as the motor sees it
         torque += m_visc + m_bear
         if wj and drive == L.DRIVE_TORQUE:
             # bearing torque through its speed and its loads (central differences of the SKF
             # kernels; the loads follow the piston forces)
             dw = 1e-4 * max(abs(om), 1.0)
-            dfr = 1e-4 * max(f_radial, 1.0)
+            dfn = 1e-4 * max(f_near, 1.0)
+            dff = 1e-4 * max(f_far, 1.0)
             dfa = 1e-4 * max(abs(f_axial), 1.0)
-            bw = (_bearings(om + dw, nu, f_radial, f_axial, prm)
-                  - _bearings(om - dw, nu, f_radial, f_axial, prm)) / (2.0 * dw)  # fmt: skip
-            br = (_bearings(om, nu, f_radial + dfr, f_axial, prm)
-                  - _bearings(om, nu, f_radial - dfr, f_axial, prm)) / (2.0 * dfr)  # fmt: skip
-            ba = (_bearings(om, nu, f_radial, f_axial + dfa, prm)
-                  - _bearings(om, nu, f_radial, f_axial - dfa, prm)) / (2.0 * dfa)  # fmt: skip
+            bw = (_bearings(om + dw, nu, f_near, f_far, f_axial, prm)
+                  - _bearings(om - dw, nu, f_near, f_far, f_axial, prm)) / (2.0 * dw)  # fmt: skip
+            bn = (_bearings(om, nu, f_near + dfn, f_far, f_axial, prm)
+                  - _bearings(om, nu, f_near - dfn, f_far, f_axial, prm)) / (2.0 * dfn)  # fmt: skip
+            bf = (_bearings(om, nu, f_near, f_far + dff, f_axial, prm)
+                  - _bearings(om, nu, f_near, f_far - dff, f_axial, prm)) / (2.0 * dff)  # fmt: skip
+            ba = (_bearings(om, nu, f_near, f_far, f_axial + dfa, prm)
+                  - _bearings(om, nu, f_near, f_far, f_axial - dfa, prm)) / (2.0 * dfa)  # fmt: skip
             dtq_dom += bw
-            if swash:  # d f_radial / d F_i = tan(beta) S / sqrt(S^2 + 1); no angle dependence
+            if swash:  # d f_lat / d F_i = tan(beta) S / sqrt(S^2 + 1); no angle dependence
+                br = bn * prm[L.BR_NEAR] + bf * prm[L.BR_FAR]
                 gain = br * math.tan(prm[L.TILT]) * f_ax_sum / math.sqrt(f_ax_sum * f_ax_sum + 1.0)
                 for i in range(n):
                     jac[L.OM, L.P0 + i] -= gain * kfs[i] / prm[L.J_SHAFT]
                     jac[L.OM, i_pc] += gain * kfs[i] / prm[L.J_SHAFT]
             else:
+                # the bearing reactions of physics.bearings.bent_axis_shaft_bearing_loads_n,
+                # differentiated: near = (k Ty, sa S (1 + a/L) - k Tx), far = -(k Ty,
+                # sa S a/L - k Tx), k = cos(alpha) R / L, T = sum F_i (cos, sin)(phi_i)
                 ct = math.cos(prm[L.TILT])
                 st = math.sin(prm[L.TILT])
-                fmag = math.sqrt(f_rx * f_rx + f_ry * f_ry + 1.0)
+                span = prm[L.BR_SPAN]
+                k = ct * prm[L.PITCH_R] / span
+                lev = prm[L.BR_OFFSET] / span
+                nx = k * f_ry
+                ny = st * f_ax_sum * (1.0 + lev) - k * f_rx
+                fy = -(st * f_ax_sum * lev - k * f_rx)
                 drx = 0.0
                 dry = 0.0
                 for i in range(n):
                     phi = th + step * i
                     ci = math.cos(phi)
                     si = math.sin(phi)
-                    dt_dp = ba * kfs[i] * ct + br * st / fmag * (f_rx * ci + f_ry * si) * kfs[i]
+                    d_near = (nx * k * si + ny * (st * (1.0 + lev) - k * ci)) / f_near
+                    d_far = (nx * k * si - fy * (st * lev - k * ci)) / f_far
+                    dt_dp = (ba * ct + bn * d_near + bf * d_far) * kfs[i]
                     jac[L.OM, L.P0 + i] -= dt_dp / prm[L.J_SHAFT]
                     jac[L.OM, i_pc] += dt_dp / prm[L.J_SHAFT]
                     drx -= fas[i] * si
                     dry += fas[i] * ci
-                jac[L.OM, L.TH] -= br * st / fmag * (f_rx * drx + f_ry * dry) / prm[L.J_SHAFT]
+                # d/d theta at fixed forces: d Tx = drx, d Ty = dry
+                dn_th = (nx * k * dry - ny * k * drx) / f_near
+                df_th = (nx * k * dry + fy * k * drx) / f_far
+                jac[L.OM, L.TH] -= (bn * dn_th + bf * df_th) / prm[L.J_SHAFT]
     else:
         m_visc = 0.0
     dy[L.TH] = om
@@ -1259,12 +1281,15 @@ def _beta(p: float, k0t: float, prm: np.ndarray) -> float:
 
 
 @njit(cache=True)
-def _bearings(om: float, nu: float, f_radial: float, f_axial: float, prm: np.ndarray) -> float:
-    """Friction torque of all shaft bearings on the shaft (the near one takes the axial load),
-    as the motor sees it (positive opposes positive speed). [N m]"""
+def _bearings(
+    om: float, nu: float, f_near: float, f_far: float, f_axial: float, prm: np.ndarray
+) -> float:
+    """Friction torque of all shaft bearings on the shaft (the near one takes the axial load,
+    the far one(s) ``f_far`` each), as the motor sees it (positive opposes positive speed).
+    [N m]"""
     m: float = prm[L.BR_MULT] * (
-        _bearing(om, nu, prm[L.BR_NEAR] * f_radial, f_axial, prm)
-        + (prm[L.BR_N] - 1.0) * _bearing(om, nu, prm[L.BR_FAR] * f_radial, 0.0, prm)
+        _bearing(om, nu, f_near, f_axial, prm)
+        + (prm[L.BR_N] - 1.0) * _bearing(om, nu, f_far, 0.0, prm)
     )
     return -m
 

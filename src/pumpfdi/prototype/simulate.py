@@ -54,6 +54,16 @@ PRESSURE_SCALE_MIN_PA: Final = 1e5
 #: scale (measured on swash-9-71cc at 2 MPa: 0.17 of the span is at the 2 % limit, 0.1 passes
 #: with margin; assumed to hold for other pumps, checked by bench_tolerance.py). [-]
 PRESSURE_SCALE_FRACTION: Final = 0.1
+#: Pressure scale of a run whose pressure is an outcome (``orifice``, ``actuator`` loads).
+#: Measured on eha-mbd7's pre-flight profile against rtol 1e-6, in healthy seed-sigmas of the
+#: diagnosis library (benchmarks/RESULTS.md, "Solver defaults of 2026-12-18"): 1e6 Pa left
+#: ``q_a_order_k_amp_m3_s`` 0.5 sigma off at every condition and ``piston_bore_wear_all=1``
+#: 230 sigma (131 %) off, its one slot transition per revolution in the 3000 rpm hold where
+#: the slots' pressure drop is 12x smaller than at rated speed; 3e5 Pa (with the
+#: chamber-difference factor 30) keeps every indicator within 0.4 sigma. [Pa]
+PRESSURE_SCALE_OUTCOME_PA: Final = 3e5
+#: Default ``chamber_difference_factor`` (see :class:`SolverSettings`). [-]
+CHAMBER_DIFFERENCE_FACTOR: Final = 30.0
 _CHUNK_S: Final = 0.02
 
 
@@ -78,7 +88,9 @@ class SolverSettings:
     value (1.43 of the allowed difference), 1.8e5 Pa puts it inside (benchmarks/RESULTS.md,
     "Tolerance independence"). With the orifice and actuator loads the pressure is an outcome
     of the run: their default stays 1e6 Pa, the scale every shipped profile of those loads
-    passes at.
+    passes at. (Superseded 2026-12-18, with the chamber-difference factor: their default is
+    ``PRESSURE_SCALE_OUTCOME_PA`` = 3e5 Pa, measured closer to the converged indicators at the
+    same cost.)
 
     A chamber's flows are set by its pressure difference to the port it is connected to, so
     its error scale also grows with that difference: by ``chamber_difference_factor x rtol``
@@ -109,12 +121,12 @@ class SolverSettings:
         pressure exceeds this multiple of the set's rated maximum. [-]
     chamber_difference_factor : float
         Relative tolerance, in units of ``rtol``, on each chamber's pressure difference to the
-        nearer port where the chamber is not stiff over the step; 0 (default) gives the
-        purely absolute pressure tolerance. 30 takes 1.5x fewer steps within the 2 % of the
-        tolerance test, but moves the shipped libraries' indicators by up to 0.8 of their
-        healthy noise scatter (``volumetric_efficiency``, ``q_a_order_k_amp_m3_s``; measured
-        2026-12-18): it becomes the default only together with a rebuild of the libraries
-        (benchmarks/RESULTS.md, "Branch rtf2"). [-]
+        nearer port where the chamber is not stiff over the step; 0 gives the purely
+        absolute pressure tolerance. The default 30 takes 1.5x fewer steps within the 2 % of
+        the tolerance test (benchmarks/RESULTS.md, "Branch rtf2"); with the 1e6 Pa scale it
+        moved pre-flight indicators by up to 1.3 healthy seed-sigmas from the rtol 1e-6
+        reference, with ``PRESSURE_SCALE_OUTCOME_PA`` = 3e5 Pa by at most 0.4 (made the default
+        together with a rebuild of the libraries, "Solver defaults of 2026-12-18"). [-]
     """
 
     rtol: float = 1e-4
@@ -123,7 +135,7 @@ class SolverSettings:
     max_port_fraction: float = 0.5
     max_steps_per_s: float = 5e6
     envelope_factor: float = 2.0
-    chamber_difference_factor: float = 0.0
+    chamber_difference_factor: float = CHAMBER_DIFFERENCE_FACTOR
 
     def __post_init__(self) -> None:
         checks = {
@@ -174,7 +186,7 @@ class SolverSettings:
         float
             ``pressure_scale_pa`` when set; for ``ports``,
             ``clip(PRESSURE_SCALE_FRACTION * port_dp_pa, PRESSURE_SCALE_MIN_PA,
-            PRESSURE_SCALE_MAX_PA)``; otherwise ``PRESSURE_SCALE_MAX_PA``. [Pa]
+            PRESSURE_SCALE_MAX_PA)``; otherwise ``PRESSURE_SCALE_OUTCOME_PA``. [Pa]
 
         Examples
         --------
@@ -182,14 +194,14 @@ class SolverSettings:
         >>> s.pressure_scale_for("ports", 103e5), s.pressure_scale_for("ports", 18e5)
         (1000000.0, 180000.0)
         >>> s.pressure_scale_for("orifice"), s.pressure_scale_for("ports", 0.0)
-        (1000000.0, 100000.0)
+        (300000.0, 100000.0)
         >>> SolverSettings(pressure_scale_pa=3e5).pressure_scale_for("ports", 18e5)
         300000.0
         """
         if self.pressure_scale_pa is not None:
             return float(self.pressure_scale_pa)
         if load != "ports" or port_dp_pa is None:
-            return PRESSURE_SCALE_MAX_PA
+            return PRESSURE_SCALE_OUTCOME_PA
         return float(
             np.clip(
                 PRESSURE_SCALE_FRACTION * abs(port_dp_pa),
@@ -204,7 +216,7 @@ class SolverSettings:
         """Absolute and relative tolerance per state (SI). [state units], [-]
 
         ``pressure_scale_pa`` is the run's scale (:meth:`pressure_scale_for`); ``None``: the
-        set value, else ``PRESSURE_SCALE_MAX_PA``.
+        set value, else ``PRESSURE_SCALE_OUTCOME_PA``.
         """
         _, _, _, _, i_xb, i_vb, i_xr, i_vr = L.offsets(n)
         ns = L.n_states(n)
@@ -266,6 +278,7 @@ def simulate(
     faults: Sequence[Mapping[str, Any]] = (),
     progress: bool = False,
     antialias: int = 8,
+    model_overrides: Mapping[str, float] | None = None,
 ) -> Run:
     """Simulate the pump in its circuit along a test profile.
 
@@ -314,6 +327,14 @@ def simulate(
         non-k order share 0.43 with point samples, 0.006 with k = 4, 0.0008 with k = 8, for
         +25 % CPU). [-]
 
+    model_overrides : mapping or None
+        Compiled-model parameter (:data:`pumpfdi.prototype.layout.PARAM_NAMES`) -> value in
+        its SI unit, replacing the packed value after the parameter set is packed: for studies
+        of the constants that are not fields of the inputs (the ``assumed:`` rows of
+        :data:`pumpfdi.prototype.parameters.PARAMETERS`, e.g. ``bearing_k_rs``). Derived slots
+        do not follow (use a ParameterSet field where one exists). Recorded in the Run's
+        ``meta["model_overrides"]``.
+
     Returns
     -------
     Run
@@ -361,6 +382,8 @@ def simulate(
     settings = solver or SolverSettings()
     opts = options or ModelOptions()
     model = build_arrays(pset, opts, actuator)
+    if model_overrides:
+        model = _override_slots(model, model_overrides)
     charge = prof.value("charge_pa", pset.circuit.charge_pressure_pa)
     pt, pv = prof.table(charge)
     _check_envelope(pset, prof, pv, settings, load_name)
@@ -428,11 +451,34 @@ def simulate(
             "mass_imbalance": imbalance,
         },
         "model_options": opts.as_dict(),
+        "model_overrides": {str(k): float(v) for k, v in (model_overrides or {}).items()},
         "actuator": asdict(actuator or ActuatorSpec()) if load_name == "actuator" else None,
         "citations": list(CITATIONS),
     }
     # the Run builds its pandas tables when first used (start-up of ``pumpfdi simulate``)
     return Run.from_columns(data, meta, truth, copy=False)
+
+
+def _override_slots(model: ModelArrays, values: Mapping[str, float]) -> ModelArrays:
+    """The model with packed parameters replaced by name (``simulate(model_overrides=...)``).
+
+    Raises
+    ------
+    ConfigError
+        A name that is not a compiled-model parameter, or a value that is not finite.
+    """
+    prm = model.prm.copy()
+    for name, value in values.items():
+        if name not in L.PARAM_NAMES:
+            raise ConfigError(
+                f"model_overrides: {name!r} is not a compiled-model parameter "
+                "(pumpfdi.prototype.layout.PARAM_NAMES)"
+            )
+        v = float(value)
+        if not math.isfinite(v):
+            raise ConfigError(f"model_overrides: {name} = {value!r} is not a finite number")
+        prm[L.PARAM_NAMES.index(name)] = v
+    return replace(model, prm=prm)
 
 
 def _check_envelope(

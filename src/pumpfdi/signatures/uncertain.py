@@ -13,13 +13,13 @@ How a constant is perturbed depends on where it lives:
   eccentricity law's constants, the bearing ``C0``);
 - ``model``: an entry of the compiled model's parameter vector that comes from a registry, not
   from the parameter set (SKF geometry constants ``R1 .. S2``, ``K_Z``, ``K_rs``, ``mu_bl``,
-  ``mu_EHL``): :func:`model_scaled` wraps ``build_arrays`` while the run is simulated;
+  ``mu_EHL``): passed to ``pumpfdi.simulate(..., model_overrides=...)``, which replaces
+  the packed values after packing and records them in the Run's metadata;
 - ``viscosity``: one of the two specification points through which the Walther line of the
   fluid is fitted (``physics.fluid.fit_walther``), refitted and passed as ``model`` values.
 
-The ``model`` route replaces ``pumpfdi.prototype.simulate.build_arrays`` for the duration of a
-``with`` block: it is a study tool for one process, not for worker pools (the pools of
-``pumpfdi.parallel`` would not see it) or threads.
+The ``model`` route is an argument of the simulation, so it works in worker pools and threads
+alike (it replaced a ``with`` block that swapped ``build_arrays`` for one process).
 
 References
 ----------
@@ -32,11 +32,9 @@ References
 
 from __future__ import annotations
 
-import contextlib
-import importlib
 import math
-from collections.abc import Iterator, Mapping, Sequence
-from dataclasses import dataclass, replace
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
 from typing import Any, Final
 
 import pandas as pd
@@ -51,17 +49,11 @@ from pumpfdi.prototype.simulate import simulate as _simulate
 from pumpfdi.run import Run
 from pumpfdi.signatures.indicators import indicators
 
-# the module (the package attribute ``simulate`` is the function of the same name) and the
-# name :func:`model_scaled` replaces in it
-_SIM_MODULE = importlib.import_module("pumpfdi.prototype.simulate")
-_BUILD: Final = "build_arrays"
-
 __all__ = [
     "CONSTANTS",
     "SHOWN_INDICATORS",
     "UncertainConstant",
     "constant",
-    "model_scaled",
     "perturbed_pump",
     "perturbed_run",
     "sensitivity_table",
@@ -191,44 +183,6 @@ def _constant(name: str) -> UncertainConstant:
     raise ConfigError(f"constant {name!r} is unknown (known: {known})")
 
 
-@contextlib.contextmanager
-def model_scaled(values: Mapping[str, float]) -> Iterator[None]:
-    """Simulate with compiled-model parameters replaced (``layout.PARAM_NAMES`` -> value).
-
-    Parameters
-    ----------
-    values : mapping
-        Compiled-parameter name -> value in the model's SI units.
-
-    Yields
-    ------
-    None
-        Inside the block, :func:`pumpfdi.simulate` builds its arrays with these values.
-
-    Raises
-    ------
-    ConfigError
-        A name that is not a compiled-model parameter.
-    """
-    bad = [k for k in values if k not in L.PARAM_NAMES]
-    if bad:
-        raise ConfigError(f"model parameters {bad} are not in layout.PARAM_NAMES")
-    original = getattr(_SIM_MODULE, _BUILD)
-
-    def patched(*args: Any, **kwargs: Any) -> _model.ModelArrays:
-        arrays: _model.ModelArrays = original(*args, **kwargs)
-        prm = arrays.prm.copy()
-        for k, v in values.items():
-            prm[L.PARAM_NAMES.index(k)] = float(v)
-        return replace(arrays, prm=prm)
-
-    setattr(_SIM_MODULE, _BUILD, patched)
-    try:
-        yield
-    finally:
-        setattr(_SIM_MODULE, _BUILD, original)
-
-
 def perturbed_pump(
     pump: ParameterSet, constant: UncertainConstant, factor: float
 ) -> tuple[ParameterSet, dict[str, float]]:
@@ -246,7 +200,8 @@ def perturbed_pump(
     Returns
     -------
     tuple
-        ``(parameter set, {compiled name: value})`` to simulate under :func:`model_scaled`.
+        ``(parameter set, {compiled name: value})``, the values for
+        ``pumpfdi.simulate(..., model_overrides=...)``.
 
     Raises
     ------
@@ -322,8 +277,7 @@ def perturbed_run(
     if worn:
         pset = apply_faults(pset, parse_fault_args(["piston_bore_wear=1"]))
     kwargs = {"sensors": "ideal", "seed": 0, **simulate_kwargs}
-    with model_scaled(values):
-        return _simulate(pset, profile, **kwargs)
+    return _simulate(pset, profile, model_overrides=values or None, **kwargs)
 
 
 def _row(run: Run) -> dict[str, float]:

@@ -11,6 +11,7 @@ from __future__ import annotations
 import json
 import logging
 import os
+import shutil
 import signal
 import subprocess
 import sys
@@ -49,6 +50,17 @@ def _args(profile: Path, out: Path) -> list[str]:
 
 
 def _start(profile: Path, out: Path) -> subprocess.Popen[bytes]:
+    for _ in range(5):
+        proc = _start_once(profile, out)
+        if proc is not None:
+            return proc
+        # the whole build finished between the first stored case and the stop (the test
+        # process starved on a loaded machine, CI 2026-12-18): again, into a clean folder
+        shutil.rmtree(out, ignore_errors=True)
+    raise AssertionError("the build finished before it could be stopped, 5 times")
+
+
+def _start_once(profile: Path, out: Path) -> subprocess.Popen[bytes] | None:
     proc = subprocess.Popen(
         [sys.executable, "-m", "pumpfdi", *_args(profile, out), "--workers", "2", "--quiet"],
         cwd=ROOT,
@@ -68,7 +80,13 @@ def _start(profile: Path, out: Path) -> subprocess.Popen[bytes]:
     # cache the 60 ms cases finish in milliseconds, and a build that completes before the test
     # acts on it made this test fail at random (CI, 2026-12-17). Stopped, it still holds its
     # lock and its pipes; _stop sends the signal first and then lets it run on.
-    os.killpg(proc.pid, signal.SIGSTOP)
+    try:
+        os.killpg(proc.pid, signal.SIGSTOP)
+    except ProcessLookupError:  # the group is gone: the build has ended
+        pass
+    if proc.poll() is not None:  # ended before the stop
+        proc.communicate(timeout=30)
+        return None
     return proc  # at least one case stored, others in flight
 
 

@@ -2,6 +2,7 @@
 
     python benchmarks/bench_diagnosis.py [--library signatures/eha-mbd7-diagnosis]
         [--heldout /tmp/pumpfdi-heldout.parquet] [--markdown out.md]
+        [--healthy-set OTHER.parquet ...] [--glr-variant PER_CLASS,COVARIANCE]
 
 The held-out campaign (benchmarks/heldout_campaign.py: 200 healthy runs, 8 faults x 20 runs,
 40 pairs; severities, pistons, valves, temperatures, charge pressures and seeds not in the
@@ -17,6 +18,12 @@ Reported (markdown on stdout, ``--markdown`` writes it too):
 - novelty: each fault in turn left out of the fit, its held-out runs must come out ``unknown``;
 - the same library through a plain random forest on the raw indicators (no residuals);
 - confusion matrices of the single faults;
+- the detection limits of the single faults (``Diagnoser.detection_limits``);
+- ``--healthy-set``: the false alarms on further healthy runs (a set no setting was tuned
+  on), split at 55 degC;
+- ``--glr-variant``: the GLR's per-class standardisation and whitening
+  (``diagnoser.GLR_PER_CLASS``, ``GLR_COVARIANCE``) set for this run only, the fit cached
+  apart (a variant measured against the shipped setting, same library and campaign);
 - the speed of one warm diagnosis of a 0.5 s pre-flight Run (``--speed``), as a ratio to the
   Run's own duration and to the indicator reduction alone, in the same process.
 """
@@ -263,9 +270,33 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--no-novelty", action="store_true")
     ap.add_argument("--novelty-faults", nargs="*", help="faults left out in turn (default all)")
     ap.add_argument("--speed", action="store_true", help="also time one warm diagnosis")
+    ap.add_argument(
+        "--healthy-set",
+        type=Path,
+        nargs="*",
+        default=[],
+        help="further healthy runs (heldout_campaign rows): false alarms only",
+    )
+    ap.add_argument("--glr-variant", help="PER_CLASS,COVARIANCE of the GLR for this run")
     args = ap.parse_args(argv)
     import pumpfdi
     from pumpfdi.diagnosis.api import DiagnosisOptions, fitted
+
+    variant = ""
+    if args.glr_variant:
+        import os
+
+        from pumpfdi.diagnosis import diagnoser
+        from pumpfdi.diagnosis.api import _cache_dir
+        from pumpfdi.diagnosis.glr import COVARIANCES, PER_CLASS
+
+        per_class, _, cov = args.glr_variant.partition(",")
+        if per_class not in PER_CLASS or cov not in COVARIANCES:
+            ap.error(f"--glr-variant: PER_CLASS in {PER_CLASS}, COVARIANCE in {COVARIANCES}")
+        diagnoser.GLR_PER_CLASS, diagnoser.GLR_COVARIANCE = per_class, cov  # type: ignore[misc]
+        # the fit cache is keyed by the code, not these constants: a variant caches apart
+        os.environ["PUMPFDI_CACHE_DIR"] = str(_cache_dir() / f"glr-{per_class}-{cov}")
+        variant = f" (GLR variant per_class={per_class}, covariance={cov})"
 
     if not args.heldout.is_file():
         sys.path.insert(0, str(HERE))
@@ -284,13 +315,24 @@ def main(argv: list[str] | None = None) -> int:
     lines = [
         f"Library `{Path(args.library).name}` ({len(lib.table)} cases), held-out campaign "
         f"{len(held)} runs; diagnoser fit (or cache load) {t_fit:.0f} s; false-alarm setting "
-        f"{args.rate:g}.",
+        f"{args.rate:g}{variant}.",
         "",
         f"Features selected: {len(model.features_)} of {len(model.candidates_)} "
         f"({', '.join(model.features_)}); conditions {', '.join(model.conditions_)}.",
         "",
     ]
     lines += report(ours, "pumpfdi diagnose")
+    limits = model.detection_limits(model.submodel(tuple(model.features_)))
+    lines += ["Detection limits (severity; `Diagnoser.detection_limits`): "
+              + ", ".join(f"{k} {v:.2f}" for k, v in sorted(limits.items())), ""]  # fmt: skip
+    for path in args.healthy_set:
+        hs = pd.read_parquet(path)
+        fa = (evaluate(model, hs)["state"] != "healthy").to_numpy()
+        cold = (hs["temp_k"].to_numpy(dtype=float) - 273.15) < 55.0
+        lines += [f"False alarms on the healthy set `{path.name}`: {_pct(float(fa.mean()))} of "
+                  f"{len(fa)}; below 55 degC {_pct(float(fa[cold].mean()))} of {int(cold.sum())}, "
+                  f"from 55 degC {_pct(float(fa[~cold].mean()))} of {int((~cold).sum())}.",
+                  ""]  # fmt: skip
     lines += report(rf, "plain random forest, raw indicators, same library")
     lines += ["Confusion, single faults (rows: truth, columns: top candidate or state):", "",
               md_table(ours["confusion"]), "",

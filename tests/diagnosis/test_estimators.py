@@ -45,6 +45,7 @@ def _expected(est: object) -> dict[str, str]:
         SeverityRegressor(n_features=2),
         SignatureNovelty(novelty_rate=0.2),
         SignatureGLR(false_alarm_rate=0.2),
+        SignatureGLR(false_alarm_rate=0.2, per_class="tail", covariance="ledoit_wolf"),
         CurveSeverity(),
         SignedLog(),
     ],
@@ -226,3 +227,43 @@ def test_recalibrated_threshold_holds_the_rate_on_runs_like_the_calibration_rows
         split.append(float(np.mean(det.predict(fresh) == -1)))
     assert np.mean(plain) > 0.5
     assert np.mean(split) <= 0.0115
+
+
+def test_novelty_whitened_by_the_healthy_correlation_sees_a_direction_the_noise_lacks() -> None:
+    # residuals 0 and 1 share one noise factor (correlation 0.98): healthy noise along
+    # (e0 - e1)/sqrt(2) has variance 1 - 0.98 = 0.02. A known fault moves residual 2; a novel
+    # one moves residuals 0 and 1 apart by 1.5 sigma each - inside every residual's own scatter
+    # (diagonal: ~1.5 floors away at most) but 15 sigma along the quiet direction
+    rng = np.random.default_rng(12)
+
+    def noise(n: int) -> np.ndarray:
+        x = rng.standard_normal((n, 4))
+        x[:, :2] = np.sqrt(0.98) * x[:, [3]] + np.sqrt(0.02) * x[:, :2]
+        return x
+
+    levels = np.repeat([0.25, 0.5, 1.0], 100)
+    known = noise(levels.size)
+    known[:, 2] += 20.0 * levels
+    labels = np.full(levels.size, "a")
+    groups = np.arange(levels.size) % 10
+    healthy = noise(300)
+    diag = SignatureNovelty(novelty_rate=0.02).fit(known, labels, groups=groups, severity=levels)
+    white = SignatureNovelty(novelty_rate=0.02, covariance="ledoit_wolf").fit(
+        known, labels, groups=groups, severity=levels, healthy=healthy
+    )
+    fresh_known = noise(2000)
+    fresh_known[:, 2] += 20.0 * rng.uniform(0.25, 1.0, 2000)
+    novel = noise(2000)
+    novel[:, 2] += 20.0 * rng.uniform(0.25, 1.0, 2000)
+    novel[:, 0] += 1.5
+    novel[:, 1] -= 1.5
+    # a known fault's runs called unknown at about the 2 % rate (300 rows: conformal, and the
+    # curve's chords between levels add a little distance): at most 5 %
+    for est in (diag, white):
+        assert np.mean(est.predict(fresh_known) == -1) <= 0.05
+    # the novel direction: |shift| = 2.1 sigma in the plane of residuals 0-1, 15 sigma of the
+    # quiet direction's sd 0.14 (compressed asinh(z/3) ~ z/3 there)
+    assert np.mean(white.predict(novel) == -1) >= 0.95
+    assert np.mean(diag.predict(novel) == -1) <= 0.5
+    with pytest.raises(ValueError, match="covariance"):
+        SignatureNovelty(covariance="full").fit(known, labels)

@@ -140,3 +140,71 @@ def test_transplant_noise_keeps_rows_without_a_paired_healthy_row() -> None:
     assert not paired.any()
     np.testing.assert_array_equal(new, z)
     np.testing.assert_array_equal(clean, z)
+
+
+def _two_directions(rng: np.random.Generator, n: int) -> np.ndarray:
+    """Healthy residuals, unit scatter each; residuals 0-2 share a common factor (correlation
+    0.95), so the healthy noise projected on their common direction has variance
+    ``1 + 2 * 0.95 = 2.9`` while residual 3 (and every other) stays at 1."""
+    x = rng.standard_normal((n, P))
+    common = rng.standard_normal((n, 1))
+    x[:, :3] = np.sqrt(0.95) * common + np.sqrt(0.05) * x[:, :3]
+    return x
+
+
+@pytest.mark.parametrize(
+    ("per_class", "covariance"), [("tail", "diagonal"), ("variance", "diagonal"),
+                                  ("none", "ledoit_wolf"), ("tail", "oas")]
+)  # fmt: skip
+def test_each_class_against_its_own_healthy_noise_sees_the_quiet_direction(
+    per_class: str, covariance: str
+) -> None:
+    rng = np.random.default_rng(11)
+    loud = np.zeros(P)
+    loud[:3] = 10.0 / np.sqrt(3.0)  # class "a": along the correlated residuals, 10 sigma at 1
+    quiet = np.zeros(P)
+    quiet[3] = 10.0  # class "b": one independent residual, 10 sigma at severity 1
+    xa, _, s = _library(loud)
+    xb, _, _ = _library(quiet)
+    x, y, sev = np.vstack([xa, xb]), np.repeat(["a", "b"], len(s)), np.r_[s, s]
+    cal = _two_directions(rng, 2000)
+    common = SignatureGLR(0.01).fit(x, y, severity=sev, healthy=cal)
+    own = SignatureGLR(0.01, per_class=per_class, covariance=covariance).fit(
+        x, y, severity=sev, healthy=cal
+    )
+    fresh = _two_directions(rng, 20000)
+    fault_b = _two_directions(rng, 4000) + 0.3 * quiet  # 3 sigma along the quiet direction
+    far_common, far_own = np.mean(common.predict(fresh) == -1), np.mean(own.predict(fresh) == -1)
+    det_common = np.mean(common.predict(fault_b) == -1)
+    det_own = np.mean(own.predict(fault_b) == -1)
+    # the rate holds on fresh healthy draws for both: a conformal threshold from 2000 rows has
+    # a false-alarm rate of 1 % +- 0.22 % (Beta(1981, 20) sd), 20000 fresh rows add +- 0.07 %:
+    # [0.3, 1.7] % is +- 3 sd
+    assert 0.003 <= far_common <= 0.017 and 0.003 <= far_own <= 0.017, (far_common, far_own)
+    # common threshold: set by class a, g_a ~ 2.9 (x.u)^2, so P(2.9 chi2_1 > t) ~ 0.02 -> t ~ 15.6
+    # and b needs x.e3 > 3.95: P(N(3, 1) > 3.95) ~ 0.17. Each class against its own noise:
+    # the threshold on b is ~ the two-class 1 % level of a unit projection, x.e3 > 2.58
+    # (P(N(3, 1) > 2.58) ~ 0.66); the floors and the conformal rank cost a few points
+    assert det_common == pytest.approx(stats.norm.sf(3.95 - 3.0), abs=0.06), det_common
+    assert det_own >= 0.5, det_own
+    assert det_own > det_common + 0.3
+
+
+def test_glr_options_are_checked_and_the_common_diagonal_statistic_is_the_plain_glr() -> None:
+    rng = np.random.default_rng(5)
+    d = np.zeros(P)
+    d[:3] = 4.0
+    x, y, s = _library(d)
+    cal = rng.standard_normal((300, P))
+    for bad in ({"per_class": "bonferroni"}, {"covariance": "full"}, {"n_splits": 1}):
+        with pytest.raises(ValueError, match=next(iter(bad))):
+            SignatureGLR(0.01, **bad).fit(x, y, severity=s, healthy=cal)  # type: ignore[arg-type]
+    glr = SignatureGLR(0.01).fit(x, y, severity=s, healthy=cal)
+    # nothing estimated from the calibration rows: their scores are the statistic itself, and
+    # the statistic is max_s 2 x.d(s) - |d(s)|^2 on the curve (one class, a ray here)
+    assert np.array_equal(glr.oof_scores_, glr.statistic(cal))
+    proj = cal @ d / np.linalg.norm(d)
+    ray = np.clip(proj, 0.0, None) ** 2  # the ray's GLR, unbounded severity
+    # the curve is bounded at S_MAX = 1.25 (|d(1.25)| = 8.7) and sampled every 0.01 (|d|
+    # step 0.07): the grid maximum is within 0.07^2 / 4 of the ray's for |proj| < 8
+    assert np.allclose(glr.statistic(cal), ray, atol=0.01)

@@ -19,7 +19,9 @@ as ``ekf_*``) and fits, in this order:
    their fault sensitivity (issue 8);
 4. detection on the healthy residuals: the Mahalanobis statistic
    (:class:`.detect.HealthDetector`), the generalised likelihood ratio of the signature
-   curves (:class:`.glr.SignatureGLR`) and the isolation classifier's probability of "not
+   curves (:class:`.glr.SignatureGLR`: each class against its own healthy tail, whitened by
+   the calibration runs' shrunk covariance, :data:`GLR_PER_CLASS`, :data:`GLR_COVARIANCE`)
+   and the isolation classifier's probability of "not
    healthy", combined by their smallest conformal p-value against a threshold
    (:func:`.detect.combined_threshold`) calibrated on the same healthy rows, so the
    combination keeps the false-alarm rate;
@@ -69,7 +71,7 @@ from pumpfdi.errors import InputError
 FloatArray = npt.NDArray[np.float64]
 
 #: Version of the diagnosis models (enters the provenance and the fit cache key).
-MODEL_VERSION: Final = "1.4.0"
+MODEL_VERSION: Final = "1.5.0"  # the GLR per class against its own healthy tail, whitened
 #: Condition columns, in order, when present and varying in the library's healthy rows.
 CONDITION_COLUMNS: Final = ("temp_mean_k", "cond_charge_pa", "speed_mean_rad_s")
 #: Indicator columns that describe the test, not the pump's health.
@@ -112,6 +114,21 @@ TRANSPLANT_SEED: Final = 0
 #: 91.4 / 94.8 / 90.7 % with 0 / 0 / 0.5 %; both 90.7 / 92.6 / 89.3 % with 0 / 0 / 0 %. Both:
 #: a direction no signature takes is still seen by the omnibus statistic.
 DETECT_WITH_GLR: Final = True
+#: Whether each signature class's GLR is divided by the healthy variance of the calibration
+#: runs projected on its curve (:class:`.glr.SignatureGLR` ``per_class``: every class against
+#: its own healthy noise, max-T / min-p of Westfall and Young 1993) instead of one threshold on
+#: ``max_f g_f``. Measured: benchmarks/RESULTS.md "dev campaign 20261222, model 1.5.0".
+GLR_PER_CLASS: Final = "tail"
+#: Whitening of the GLR's curves and runs beyond each residual's scatter
+#: (:class:`.glr.SignatureGLR` ``covariance``): the shrunk covariance of the healthy
+#: calibration runs, cross-fitted. Measured: benchmarks/RESULTS.md "dev campaign 20261222,
+#: model 1.5.0".
+GLR_COVARIANCE: Final = "ledoit_wolf"
+#: Whitening of the novelty detector's compressed residuals
+#: (:class:`.novelty.SignatureNovelty` ``covariance``): ``"ledoit_wolf"``, the shrunk
+#: covariance of the calibration runs, or ``"diagonal"``. Measured: benchmarks/RESULTS.md
+#: "dev campaign 20261222, model 1.5.0".
+NOVELTY_COVARIANCE: Final = "diagonal"
 #: Whether a single fault's severity is the maximiser of its GLR along its signature curve
 #: (:class:`.glr.CurveSeverity`) instead of the Gaussian process of
 #: :class:`.severity.SeverityRegressor`. Off: measured on the dev campaigns 20261217/18/19
@@ -589,15 +606,21 @@ class Diagnoser:
             # grid's healthy rows (the curves are fitted on faulty rows only)
             zh = (self.z_calibration_[:, idx] if self.z_calibration_ is not None
                   else z[healthy])  # fmt: skip
-            glr = SignatureGLR(self.false_alarm_rate).fit(
+            glr = SignatureGLR(
+                self.false_alarm_rate,
+                per_class=GLR_PER_CLASS,
+                covariance=GLR_COVARIANCE,
+                n_splits=self.n_splits,
+            ).fit(
                 self.z_clean_[:, idx][faulty],
                 labels[faulty],
                 severity=sev_curve(t)[faulty],
                 scale=self._scale(z, healthy),
                 healthy=np.nan_to_num(zh, nan=0.0),
             )
-            branches.append(rank_p_value(glr.calibration_scores_,
-                                         glr.statistic(np.nan_to_num(zh, nan=0.0))))  # fmt: skip
+            # the calibration rows' own (cross-fitted) statistics: none is scored by the
+            # whitening or class scales it helped estimate
+            branches.append(rank_p_value(glr.calibration_scores_, glr.oof_scores_))
         if DETECT_WITH_CLASSIFIER:
             branches.append(rank_p_value(cal_c, p_not_healthy[healthy]))
         p_threshold = combined_threshold(np.column_stack(branches), self.false_alarm_rate)
@@ -635,9 +658,13 @@ class Diagnoser:
         }
         novelty = None
         if faulty.sum() >= 3:
-            novelty = SignatureNovelty(self.novelty_rate, n_splits=self.n_splits).fit(
-                z[faulty], labels[faulty], groups=groups[faulty], severity=sev1[faulty]
-            )
+            novelty = SignatureNovelty(
+                self.novelty_rate, n_splits=self.n_splits, covariance=NOVELTY_COVARIANCE
+            ).fit(
+                z[faulty], labels[faulty], groups=groups[faulty], severity=sev1[faulty],
+                healthy=(None if self.z_calibration_ is None
+                         else np.nan_to_num(self.z_calibration_[:, idx], nan=0.0)),
+            )  # fmt: skip
         models = _Models(list(columns), detector, det_clf, cal_d2, cal_c, p_threshold, clf,
                          severity, pair_extra, novelty, glr,
                          fault_groups, confusion)  # fmt: skip
@@ -776,9 +803,10 @@ class Diagnoser:
         """Per single fault, the smallest severity a noise-free run of it is detected at.
 
         The GLR statistic of the fault's own signature curve point (the library's median
-        noise-free residuals at that severity, :class:`.glr.SignatureGLR`) against the
-        detection threshold: a run with noise is detected about half the time there, less
-        below. ``nan`` when the curve never crosses it up to :data:`.glr.S_MAX`.
+        noise-free residuals at that severity, :class:`.glr.SignatureGLR`, as a run is scored:
+        whitened, each class against its own healthy tail) against the detection threshold:
+        a run with noise is detected about half the time there, less below. ``nan`` when the
+        curve never crosses it up to :data:`.glr.S_MAX`.
 
         Parameters
         ----------

@@ -27,10 +27,47 @@ after the best fit, ``min_{f,s} ||x - d_f(s)||^2``, is what no known signature e
 The threshold of ``G`` is conformal on healthy rows held apart (:meth:`SignatureGLR.calibrate`,
 the detector's calibration runs), as the detector's: the statistic is not chi-square
 distributed (the maximum over classes and severities, heavy-tailed residuals).
+
+**Each class against its own healthy noise** (``per_class=True``). The healthy noise projected
+on one class's curve need not have unit variance: residuals that are correlated along that
+direction give it more (measured on the shipped library's 300 calibration runs: the 99 %
+quantile of ``g_f`` is 61.6 for aeration, 15.7 for accumulator precharge loss), and one
+threshold on ``max_f g_f`` is then set by the noisiest direction, blinding the quiet ones. With
+``per_class`` each ``g_f`` is divided by the healthy second moment of the projection of the
+(whitened) residuals on the class's first curve segment, ``v_f = E[(x . u_f)^2]``: for a ray
+``g_f = (x . u_f)^2`` (when positive), so ``g_f / v_f`` is the one-dimensional GLR of the
+projection under its own healthy variance (Basseville and Nikiforov 1993, sec. 2.4), and
+``T = max_f g_f / v_f`` is the single-step *max-T* (equivalently *min-p*, every class's
+p-value the same decreasing function of its studentised statistic) of Westfall and Young,
+*Resampling-Based Multiple Testing*, Wiley 1993, ch. 2, whose family-wise threshold is
+calibrated on the joint healthy distribution - here conformally, on the calibration rows. The
+classes' own conformal (rank) p-values were not used: with ``n`` calibration rows the
+smallest is ``1/(n + 1)`` while ``K`` nearly independent classes at a family-wise 1 % need
+about ``0.01/K`` (``n = 300``, ``K ~ 10``: 0.0033 against 0.001), so their min-p cannot hold
+the rate (measured: benchmarks/RESULTS.md "dev campaign 20261222, model 1.5.0").
+
+**Whitening by the healthy correlation** (``covariance="ledoit_wolf"`` or ``"oas"``). Beyond
+the per-residual scatter, curves and runs are multiplied by ``S^(-1/2)``, ``S`` the shrunk
+covariance (second moment about 0, the GLR's healthy mean) of the whitened healthy
+calibration rows (Ledoit and Wolf, "A well-conditioned estimator for large-dimensional
+covariance matrices", J. Multivar. Anal. 88(2), 2004, doi:10.1016/S0047-259X(03)00096-4;
+Chen, Wiesel, Eldar and Hero, "Shrinkage algorithms for MMSE covariance estimation", IEEE
+Trans. Signal Process. 58(10), 2010, for OAS), so ``g_f`` is the GLR under correlated Gaussian
+noise, ``max_s 2 x^T S^-1 d(s) - d(s)^T S^-1 d(s)``. The calibration runs lie between the
+library's grid points, as a diagnosed pump's runs do (the grid's own out-of-condition rows
+carry the surrogate's error at each left-out grid point, a correlation such runs do not
+share: see :data:`pumpfdi.diagnosis.diagnoser.DETECTOR_SHRINKAGE`).
+
+Whenever the statistic depends on the calibration rows (``per_class`` or a covariance), the
+rows' scores are *cross-fitted*: in ``n_splits`` folds each fold is scored with the
+whitening and ``v_f`` of the other folds (cross-conformal; Vovk, "Cross-conformal
+predictors", Ann. Math. Artif. Intell. 74, 2015), so no row is scored by parameters it
+helped estimate; a new run is scored with the parameters of all rows.
 """
 
 from __future__ import annotations
 
+import math
 from typing import Any
 
 import numpy as np
@@ -45,6 +82,22 @@ FloatArray = npt.NDArray[np.float64]
 S_MAX: float = 1.25
 #: Severity step of the curve grid the GLR is maximised over. [-]
 S_STEP: float = 0.01
+#: Whitening choices of :class:`SignatureGLR` (``covariance``).
+COVARIANCES: tuple[str, ...] = ("diagonal", "ledoit_wolf", "oas")
+#: Smallest eigenvalue of a whitening covariance, relative to its largest (a guard against a
+#: singular estimate; Ledoit-Wolf and OAS are well conditioned by construction). [-]
+EIG_FLOOR: float = 1e-9
+#: Per-class standardisations of :class:`SignatureGLR` (``per_class``).
+PER_CLASS: tuple[str, ...] = ("none", "variance", "tail")
+#: Quantile of a class's healthy ``g_f`` above which its p-value is the exponential tail
+#: (peaks over threshold). [-]
+TAIL_QUANTILE: float = 0.9
+#: Fewest healthy exceedances of the tail start to estimate a class's tail scale from. [-]
+MIN_EXCEEDANCES: int = 5
+#: Smallest tail scale ``beta_f``: a unit-variance projection's ``g = (x . u)^2`` has the
+#: chi-square(1) tail ``exp(-g / 2)``; no class is trusted to be quieter than the healthy
+#: scatter. [-]
+TAIL_SCALE_FLOOR: float = 2.0
 
 
 def severity_grid() -> FloatArray:
@@ -99,6 +152,16 @@ class SignatureGLR(ConformalStatisticMixin, OutlierMixin, BaseEstimator):  # typ
     ----------
     false_alarm_rate : float
         Probability of calling a healthy run faulty, in (0, 1) (:meth:`calibrate`). [-]
+    per_class : bool
+        Divide each class's ``g_f`` by the healthy second moment of the projection on its
+        curve (``v_f``, module docstring): every class against its own healthy noise
+        (max-T of Westfall and Young 1993). ``False``: one common scale, ``G = max_f g_f``.
+    covariance : str
+        Whitening beyond the per-residual ``scale``: ``"diagonal"`` (none), ``"ledoit_wolf"``
+        or ``"oas"`` (the shrunk covariance of the healthy calibration rows).
+    n_splits : int
+        Folds of the cross-fitted calibration scores (when the statistic depends on the
+        calibration rows). [-]
 
     Attributes
     ----------
@@ -109,17 +172,32 @@ class SignatureGLR(ConformalStatisticMixin, OutlierMixin, BaseEstimator):  # typ
     grid_ : ndarray
         Severities of the curve points. [-]
     curves_ : ndarray of shape (n_classes, len(grid_), n_features)
-        Whitened signature curves. [-]
+        Signature curves in the residuals divided by ``scale_``. [-]
+    whitening_ : ndarray of shape (n_features, n_features)
+        ``S^(-1/2)`` applied after ``scale_`` (the identity for ``"diagonal"``). [-]
+    class_scale_ : ndarray of shape (n_classes,)
+        ``v_f`` (ones unless ``per_class``). [-]
+    oof_scores_ : ndarray
+        Cross-fitted statistic of each calibration row, in their order. [-]
     calibration_scores_ : ndarray
-        Sorted ``G`` of the healthy calibration rows. [-]
+        Sorted ``oof_scores_``. [-]
     threshold_ : float
-        ``G`` above which a run is faulty. [-]
+        Statistic above which a run is faulty. [-]
     offset_ : float
         ``-threshold_``. [-]
     """
 
-    def __init__(self, false_alarm_rate: float = 0.01) -> None:
+    def __init__(
+        self,
+        false_alarm_rate: float = 0.01,
+        per_class: str = "none",
+        covariance: str = "diagonal",
+        n_splits: int = 5,
+    ) -> None:
         self.false_alarm_rate = false_alarm_rate
+        self.per_class = per_class
+        self.covariance = covariance
+        self.n_splits = n_splits
 
     def fit(self, X: Any, y: Any = None, severity: Any = None, scale: Any = None,
             healthy: Any = None) -> SignatureGLR:  # fmt: skip
@@ -138,9 +216,9 @@ class SignatureGLR(ConformalStatisticMixin, OutlierMixin, BaseEstimator):  # typ
         scale : array-like or None
             Healthy scatter of each residual (``None``: 1). [-]
         healthy : array-like or None
-            Healthy residual rows for the threshold (``None``: the rows ``X`` themselves, an
-            outlier detector of the training rows' own scatter; the Diagnoser always passes
-            its healthy calibration runs). [-]
+            Healthy residual rows for the threshold, the whitening and ``v_f`` (``None``: the
+            rows ``X`` themselves, an outlier detector of the training rows' own scatter; the
+            Diagnoser always passes its healthy calibration runs). [-]
 
         Returns
         -------
@@ -151,6 +229,16 @@ class SignatureGLR(ConformalStatisticMixin, OutlierMixin, BaseEstimator):  # typ
         a = float(self.false_alarm_rate)
         if not 0.0 < a < 1.0:
             raise ValueError(f"false_alarm_rate must be in (0, 1), got {self.false_alarm_rate!r}")
+        if self.covariance not in COVARIANCES:
+            raise ValueError(
+                f"covariance must be one of {', '.join(COVARIANCES)}, got {self.covariance!r}"
+            )
+        if self.per_class not in PER_CLASS:
+            raise ValueError(
+                f"per_class must be one of {', '.join(PER_CLASS)}, got {self.per_class!r}"
+            )
+        if not (isinstance(self.n_splits, (int, np.integer)) and self.n_splits >= 2):
+            raise ValueError(f"n_splits must be an int >= 2, got {self.n_splits!r}")
         n, p = x.shape
         if n < 2:
             raise ValueError(f"SignatureGLR needs at least 2 rows, got n_samples={n}")
@@ -166,15 +254,94 @@ class SignatureGLR(ConformalStatisticMixin, OutlierMixin, BaseEstimator):  # typ
         self.curves_ = np.stack(
             [signature_curve(w[labels == c], sev[labels == c], self.grid_) for c in self.classes_]
         )
-        self._norm2 = np.einsum("kgj,kgj->kg", self.curves_, self.curves_)
         return self.calibrate(x if healthy is None else healthy)
 
+    def _parameters(self, h: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
+        """Whitening ``S^(-1/2)`` and each class's ``(u_f, beta_f)`` from healthy rows ``h``
+        (already divided by ``scale_``): :meth:`_standardise` maps ``g_f`` through them."""
+        p = h.shape[1]
+        white = np.eye(p)
+        if self.covariance != "diagonal" and h.shape[0] >= 2:
+            from sklearn.covariance import OAS, LedoitWolf
+
+            est = LedoitWolf if self.covariance == "ledoit_wolf" else OAS
+            cov = est(assume_centered=True).fit(h).covariance_
+            lam, vec = np.linalg.eigh(0.5 * (cov + cov.T))
+            lam = np.maximum(lam, EIG_FLOOR * max(float(lam.max()), EIG_FLOOR))
+            white = (vec / np.sqrt(lam)) @ vec.T
+        k = len(self.classes_)
+        u, beta = np.zeros(k), np.ones(k)
+        if self.per_class == "variance":
+            first = self.curves_[:, 1, :] @ white.T  # the first segment (s = one grid step)
+            norm = np.linalg.norm(first, axis=1)
+            unit = first / np.where(norm > 0.0, norm, 1.0)[:, None]
+            v = np.mean((h @ white.T @ unit.T) ** 2, axis=0)
+            beta = np.where((norm > 0.0) & (v > 0.0), v, 1.0)
+        elif self.per_class == "tail":
+            g, _ = self._class_glr(h, white)
+            u = np.quantile(g, TAIL_QUANTILE, axis=0)
+            for j in range(k):
+                excess = g[:, j][g[:, j] > u[j]] - u[j]
+                beta[j] = excess.mean() if excess.size >= MIN_EXCEEDANCES else 0.0
+            beta = np.maximum(beta, TAIL_SCALE_FLOOR)
+        return white, u, beta
+
+    def _standardise(self, g: FloatArray, u: FloatArray, beta: FloatArray) -> FloatArray:
+        """Each class's ``g_f`` as its healthy ``-log p_f`` (``"tail"``), ``g_f / v_f``
+        (``"variance"``) or ``g_f`` (``"none"``); the statistic is their maximum. [-]"""
+        if self.per_class != "tail":
+            out: FloatArray = g / beta[None, :]
+            return out
+        body = np.where(u[None, :] > 0.0, np.minimum(g, u[None, :]) / np.where(u > 0.0, u, 1.0),
+                        0.0)  # fmt: skip
+        out = -math.log(1.0 - TAIL_QUANTILE) * body + np.maximum(g - u[None, :], 0.0) / beta
+        return out
+
+    def _class_glr(
+        self, w: FloatArray, white: FloatArray
+    ) -> tuple[FloatArray, npt.NDArray[np.intp]]:
+        """``g_f`` and the maximising grid index of rows ``w`` (divided by ``scale_``)."""
+        curves = self.curves_ @ white.T
+        norm2 = np.einsum("kgj,kgj->kg", curves, curves)
+        v = 2.0 * np.einsum("ij,kgj->ikg", w @ white.T, curves) - norm2[None, :, :]
+        best = np.argmax(v, axis=2)
+        g: FloatArray = np.take_along_axis(v, best[:, :, None], axis=2)[:, :, 0]
+        return g, best
+
     def calibrate(self, X: Any) -> SignatureGLR:
-        """Conformal threshold of ``G`` from healthy rows held apart from the fit (split
-        conformal, as :meth:`~pumpfdi.diagnosis.detect.HealthDetector.recalibrate`)."""
-        g = self.statistic(X)
-        self.calibration_scores_ = np.sort(g)
-        self.threshold_ = conformal_threshold(g, float(self.false_alarm_rate))
+        """Whitening, class scales and the conformal threshold from healthy rows held apart
+        from the curves' fit (split conformal, as
+        :meth:`~pumpfdi.diagnosis.detect.HealthDetector.recalibrate`; the scores cross-fitted
+        in ``n_splits`` folds when the statistic depends on these rows).
+
+        Parameters
+        ----------
+        X : array-like of shape (n_samples, n_features)
+            Healthy residual rows (healthy sigmas; NaN read as 0). [-]
+
+        Returns
+        -------
+        SignatureGLR
+            ``self``.
+        """
+        from sklearn.model_selection import KFold
+
+        h = np.nan_to_num(np.asarray(X, dtype=np.float64), nan=0.0) / self.scale_
+        n = h.shape[0]
+        self.whitening_, self.tail_start_, self.class_scale_ = self._parameters(h)
+        if self.per_class != "none" or self.covariance != "diagonal":
+            scores = np.empty(n)
+            k = min(int(self.n_splits), n)
+            for train, test in KFold(k, shuffle=True, random_state=0).split(h):
+                white, u, beta = self._parameters(h[train])
+                g, _ = self._class_glr(h[test], white)
+                scores[test] = self._standardise(g, u, beta).max(axis=1)
+        else:  # nothing estimated from these rows: their statistic as it is
+            g, _ = self._class_glr(h, self.whitening_)
+            scores = g.max(axis=1)
+        self.oof_scores_ = scores
+        self.calibration_scores_ = np.sort(scores)
+        self.threshold_ = conformal_threshold(scores, float(self.false_alarm_rate))
         self.offset_ = -self.threshold_
         return self
 
@@ -185,7 +352,8 @@ class SignatureGLR(ConformalStatisticMixin, OutlierMixin, BaseEstimator):  # typ
         return out
 
     def class_glr(self, X: Any) -> tuple[FloatArray, FloatArray]:
-        """Per class: ``g_f`` and the severity that maximises it.
+        """Per class: ``g_f`` (whitened, not divided by ``v_f``) and the severity that
+        maximises it.
 
         Returns
         -------
@@ -194,21 +362,20 @@ class SignatureGLR(ConformalStatisticMixin, OutlierMixin, BaseEstimator):  # typ
         severity : ndarray of shape (n_samples, n_classes)
             The maximising severity. [-]
         """
-        w = self._whiten(X)
-        v = 2.0 * np.einsum("ij,kgj->ikg", w, self.curves_) - self._norm2[None, :, :]
-        best = np.argmax(v, axis=2)
-        g: FloatArray = np.take_along_axis(v, best[:, :, None], axis=2)[:, :, 0]
+        g, best = self._class_glr(self._whiten(X), self.whitening_)
         s: FloatArray = self.grid_[best]
         return g, s
 
     def statistic(self, X: Any) -> FloatArray:
-        """``G = max_f g_f``: the GLR of the best-fitting signature. [-]"""
-        out: FloatArray = self.class_glr(X)[0].max(axis=1)
+        """``max_f g_f / v_f``: the GLR of the best-fitting signature, each class against its
+        own healthy noise (``v_f = 1`` unless ``per_class``). [-]"""
+        g = self.class_glr(X)[0]
+        out: FloatArray = self._standardise(g, self.tail_start_, self.class_scale_).max(axis=1)
         return out
 
     def unexplained(self, X: Any) -> FloatArray:
         """``min_f ||x - d_f(s_f)||^2``: what the best-fitting signature leaves. [-]"""
-        w = self._whiten(X)
+        w = self._whiten(X) @ self.whitening_.T
         g, _ = self.class_glr(X)
         out: FloatArray = np.einsum("ij,ij->i", w, w) - g.max(axis=1)
         return out

@@ -46,7 +46,10 @@ def _compress(x: FloatArray) -> FloatArray:
 
 
 def _curves(
-    u: FloatArray, labels: npt.NDArray[Any], severity: FloatArray
+    u: FloatArray,
+    labels: npt.NDArray[Any],
+    severity: FloatArray,
+    floor: float = 1.0 / COMPRESS_SCALE,
 ) -> tuple[list[FloatArray], FloatArray]:
     """Polyline nodes per class (origin first) and the pooled within-level scatter."""
     curves, dev = [], []
@@ -62,7 +65,7 @@ def _curves(
     d = np.vstack(dev) if dev else np.zeros((1, u.shape[1]))
     scale = 1.4826 * np.median(np.abs(d), axis=0)  # robust standard deviation
     # no signature is known better than the healthy scatter: z ~ 1 sigma is u ~ 1/3
-    return curves, np.maximum(scale, 1.0 / COMPRESS_SCALE)
+    return curves, np.maximum(scale, floor)
 
 
 def _distance(p: FloatArray, curves: list[FloatArray], scale: FloatArray) -> FloatArray:
@@ -93,6 +96,12 @@ class SignatureNovelty(ConformalStatisticMixin, OutlierMixin, BaseEstimator):  #
         Probability of calling a known fault's run novel, in (0, 1). [-]
     n_splits : int
         Folds of the out-of-condition scores when no groups are given. [-]
+    covariance : str
+        ``"diagonal"``: the compressed residuals as they are; ``"ledoit_wolf"``: first
+        multiplied by ``S^(-1/2)``, ``S`` the Ledoit-Wolf shrunk covariance (Ledoit and Wolf,
+        J. Multivar. Anal. 88(2), 2004) of the compressed healthy rows passed to :meth:`fit`
+        (the calibration runs between the grid points), so the distances are measured against
+        the healthy correlation; the floor of the scatter is then 1 (the healthy scatter).
 
     Attributes
     ----------
@@ -101,7 +110,11 @@ class SignatureNovelty(ConformalStatisticMixin, OutlierMixin, BaseEstimator):  #
     scale_ : ndarray
         Pooled within-level scatter of the compressed residuals. [-]
     library_ : ndarray
-        Compressed residuals of the library rows (for :meth:`nearest`). [-]
+        Compressed (and whitened) residuals of the library rows (for :meth:`nearest`). [-]
+    whitening_ : ndarray of shape (n_features, n_features)
+        ``S^(-1/2)`` of the compressed healthy rows (the identity for ``"diagonal"``). [-]
+    floor_ : float
+        Smallest scatter of a compressed residual (the healthy scatter). [-]
     calibration_scores_ : ndarray
         Out-of-condition scores of the library rows (sorted). [-]
     threshold_ : float
@@ -110,12 +123,20 @@ class SignatureNovelty(ConformalStatisticMixin, OutlierMixin, BaseEstimator):  #
         ``-threshold_``. [-]
     """
 
-    def __init__(self, novelty_rate: float = 0.02, n_splits: int = 5) -> None:
+    def __init__(
+        self, novelty_rate: float = 0.02, n_splits: int = 5, covariance: str = "diagonal"
+    ) -> None:
         self.novelty_rate = novelty_rate
         self.n_splits = n_splits
+        self.covariance = covariance
 
     def fit(
-        self, X: Any, y: Any = None, groups: Any = None, severity: Any = None
+        self,
+        X: Any,
+        y: Any = None,
+        groups: Any = None,
+        severity: Any = None,
+        healthy: Any = None,
     ) -> SignatureNovelty:
         """Fit on the residual features of the library's faulty rows.
 
@@ -129,6 +150,9 @@ class SignatureNovelty(ConformalStatisticMixin, OutlierMixin, BaseEstimator):  #
             Operating-condition labels (whole conditions left out for the threshold).
         severity : array-like or None
             Severity of each row (its curve node); ``None``: one node per class. [-]
+        healthy : array-like or None
+            Healthy residual rows for the whitening (``covariance="ledoit_wolf"``; ``None``:
+            no whitening). [-]
 
         Returns
         -------
@@ -143,7 +167,22 @@ class SignatureNovelty(ConformalStatisticMixin, OutlierMixin, BaseEstimator):  #
         n = x.shape[0]
         if n < 3:
             raise ValueError(f"SignatureNovelty needs at least 3 rows, got n_samples={n}")
-        u = _compress(x)
+        if self.covariance not in ("diagonal", "ledoit_wolf"):
+            raise ValueError(f"covariance must be diagonal or ledoit_wolf, got {self.covariance!r}")
+        p = x.shape[1]
+        self.whitening_ = np.eye(p)
+        floor = 1.0 / COMPRESS_SCALE
+        if self.covariance == "ledoit_wolf" and healthy is not None:
+            from sklearn.covariance import LedoitWolf
+
+            h = _compress(np.asarray(healthy, dtype=np.float64))
+            cov = LedoitWolf(assume_centered=True).fit(h).covariance_
+            lam, vec = np.linalg.eigh(0.5 * (cov + cov.T))
+            lam = np.maximum(lam, 1e-9 * max(float(lam.max()), 1e-9))
+            self.whitening_ = (vec / np.sqrt(lam)) @ vec.T
+            floor = 1.0
+        self.floor_ = floor
+        u = _compress(x) @ self.whitening_.T
         labels = np.zeros(n, dtype=int) if y is None else np.asarray(y)
         sev = np.ones(n) if severity is None else np.asarray(severity, dtype=np.float64)
         scores = np.empty(n)
@@ -153,12 +192,12 @@ class SignatureNovelty(ConformalStatisticMixin, OutlierMixin, BaseEstimator):  #
         else:
             split = KFold(min(max(int(self.n_splits), 2), n), shuffle=True, random_state=0).split(u)
         for train, test in split:
-            curves, scale = _curves(u[train], labels[train], sev[train])
+            curves, scale = _curves(u[train], labels[train], sev[train], floor)
             scores[test] = _distance(u[test], curves, scale)
         self.calibration_scores_ = np.sort(scores)
         self.threshold_ = conformal_threshold(scores, float(self.novelty_rate))
         self.offset_ = -self.threshold_
-        self.curves_, self.scale_ = _curves(u, labels, sev)
+        self.curves_, self.scale_ = _curves(u, labels, sev, floor)
         self.library_ = u
         return self
 
@@ -166,7 +205,7 @@ class SignatureNovelty(ConformalStatisticMixin, OutlierMixin, BaseEstimator):  #
         """Whitened distance of each run to the nearest signature curve. [-]"""
         check_is_fitted(self)
         x = validate_data(self, X, dtype=np.float64, ensure_all_finite="allow-nan", reset=False)
-        return _distance(_compress(x), self.curves_, self.scale_)
+        return _distance(_compress(x) @ self.whitening_.T, self.curves_, self.scale_)
 
     def ratio(self, X: Any) -> FloatArray:
         """The score (name kept for the Diagnosis's ``novelty.ratio``). [-]"""
@@ -180,7 +219,7 @@ class SignatureNovelty(ConformalStatisticMixin, OutlierMixin, BaseEstimator):  #
         """Whitened distances and indices of the ``k`` nearest library rows of each run."""
         check_is_fitted(self)
         x = validate_data(self, X, dtype=np.float64, ensure_all_finite="allow-nan", reset=False)
-        q = _compress(x) / self.scale_
+        q = (_compress(x) @ self.whitening_.T) / self.scale_
         lib = self.library_ / self.scale_
         d = np.linalg.norm(q[:, None, :] - lib[None, :, :], axis=2)
         kk = min(k, lib.shape[0])

@@ -4,7 +4,8 @@ Pre-flight runs of eha-mbd7 that the diagnosis library does not contain: fluid t
 charge pressure and speed scale drawn uniformly over 30-80 degC, 47-53 bar and 0.95-1.05
 (the library holds 5 x 2 x 2 grid points of them), severities drawn uniformly from 0.15-1
 (library: 0.2/0.45/0.7/1 and pairs at 0.5), a random worn piston (0-6; the library has
-0/2/4/6) and leaking valve (a/b), noise seeds 1000+ (library: 0-14), the typical sensor set.
+0/2/4/6) and leaking valve (a/b), noise seeds drawn from 1000-2^31 (library: 0-14; one stream
+per campaign seed since 20261223, before: 1000 + case index), the typical sensor set.
 Healthy runs, the 8 single faults, and random pairs of two faults at two independent
 severities. Every run is reduced by ``pumpfdi.diagnosis.features.measure`` (the code that
 ``pumpfdi.diagnose`` runs on a Run) and the rows are cached as Parquet, so evaluating the
@@ -83,9 +84,13 @@ def draw(
                 **cond(),
             }
         )
+    # noise seeds of their own stream (the conditions above are unchanged): campaigns before
+    # 20261223 numbered them 1000 + i, so every campaign repeated the same sensor-noise
+    # realisations and a dev campaign's noise reappeared in the "fresh" one
+    noise = np.random.default_rng([seed, 1]).choice(2**31 - 1000, size=len(cases), replace=False)
     for i, c in enumerate(cases):
         c["case"] = i
-        c["seed"] = 1000 + i
+        c["seed"] = 1000 + int(noise[i])
     return cases
 
 

@@ -15,7 +15,8 @@ Blocks
     indicators (``temp_mean_k``, ``speed_mean_rad_s``).
 ``compliance`` (:func:`compliance_features`)
     Physics-referred estimates of the circuit's capacitances: the unloading decay time
-    constant referred to the fluid's reference viscosity (``phys_decay_tau_ref_s``).
+    constant referred to the fluid's reference viscosity and to a standstill with every
+    chamber open to a port (``phys_decay_tau_ref_s``).
 ``ekf`` (:class:`EkfBlock`)
     The health-parameter estimates of the extended Kalman filter
     (``pumpfdi.diagnosis.estimate.health_features``: each estimate relative to the healthy
@@ -29,6 +30,7 @@ from collections.abc import Callable, Mapping
 from typing import Any, Final
 
 import numpy as np
+import numpy.typing as npt
 
 from pumpfdi.run import Run
 
@@ -169,11 +171,16 @@ condition_features.version = f"conditions/{FEATURES_VERSION}"  # type: ignore[at
 
 # ------------------------------------------------------------------ compliance block
 #: Version of the ``compliance`` block's definitions (enters library case keys).
-COMPLIANCE_VERSION: Final = "1.0.0"
+COMPLIANCE_VERSION: Final = "1.1.0"  # 1.1: referred to every chamber open (issue 8)
 #: Channels each block column is computed from (the diagnosis names them when a column would
 #: separate two candidates).
 BLOCK_CHANNELS: Final = {
-    "phys_decay_tau_ref_s": ("shaft_speed_rad_s", "p_a_pa|p_b_pa", "temp_fluid_k"),
+    "phys_decay_tau_ref_s": (
+        "shaft_speed_rad_s",
+        "shaft_angle_rad",
+        "p_a_pa|p_b_pa",
+        "temp_fluid_k",
+    ),
 }
 
 
@@ -220,21 +227,188 @@ def viscosity_ratio(run: Run, pump: Any) -> float:
     return eta_ref / eta
 
 
-def decay_tau_ref_s(run: Run, pump: Any) -> float:
-    """Unloading decay time constant referred to the fluid's reference viscosity. [s]
+def standstill_angle_rad(run: Run) -> float:
+    """Shaft angle at which the pump stands still during the unloading. [rad]
 
     Parameters
     ----------
     run : Run
-        A run with an unloading (the indicators' ``decay_tau_s``) and ``temp_fluid_k``.
-    pump : ParameterSet
-        Healthy parameter set (its fluid).
+        A run with an unloading (:func:`pumpfdi.signatures.indicators.unloading_window`) and
+        ``shaft_angle_rad``.
 
     Returns
     -------
     float
-        ``tau_ref = tau eta(T_ref) / eta(T)``; NaN when the decay or the temperature is not
-        measurable. [s]
+        Circular mean of ``shaft_angle_rad`` over the second half of the unloading window,
+        in ``[0, 2 pi)``; NaN without the window or the channel. [rad]
+    """
+    from pumpfdi.signatures.indicators import unloading_window
+
+    w = unloading_window(run)
+    if w is None or "shaft_angle_rad" not in run.data.columns:
+        return math.nan
+    th = run["shaft_angle_rad"][(w.start + w.stop) // 2 : w.stop]
+    th = th[np.isfinite(th)]
+    if th.size == 0:
+        return math.nan
+    return float(np.arctan2(np.mean(np.sin(th)), np.mean(np.cos(th))) % (2.0 * math.pi))
+
+
+def open_chambers(pump: Any, theta_rad: float) -> npt.NDArray[np.bool_]:
+    """Which displacement chambers have a kidney-slot opening at a shaft angle. [-]
+
+    Parameters
+    ----------
+    pump : ParameterSet
+        Parameter set (valve-plate geometry).
+    theta_rad : float
+        Shaft angle. [rad]
+
+    Returns
+    -------
+    ndarray of bool
+        Per chamber ``i`` (at ``theta_rad + 2 pi i / n``, as the prototype's right-hand side):
+        a non-zero opening to slot A or B
+        (:func:`pumpfdi.physics.orifices.kidney_slot_area_m2`). [-]
+    """
+    from pumpfdi.physics.orifices import kidney_slot_area_m2
+    from pumpfdi.prototype import layout as lay
+    from pumpfdi.prototype.model import build_arrays
+
+    arrays = build_arrays(pump)
+    prm, n = arrays.prm, arrays.n_pistons
+    phi = theta_rad + 2.0 * math.pi * np.arange(n) / n
+    slot = (prm[lay.PORT_W], prm[lay.SLOT_AREA], prm[lay.GROOVE_ANG], prm[lay.GROOVE_AREA])
+    area_a = np.asarray(kidney_slot_area_m2(phi, prm[lay.SA0], prm[lay.SA1], *slot))
+    area_b = np.asarray(kidney_slot_area_m2(phi, prm[lay.SB0], prm[lay.SB1], *slot))
+    out: npt.NDArray[np.bool_] = (area_a > 0.0) | (area_b > 0.0)
+    return out
+
+
+def lines_volume_per_conductance_pa_s(pump: Any, temp_k: float, theta_rad: float) -> float:
+    """Effective volume over conductance of the unloaded power lines at a standstill shaft
+    angle: their decay time constant times the fluid's bulk modulus. [Pa s]
+
+    Parameters
+    ----------
+    pump : ParameterSet
+        Parameter set (valve plate, chambers, lines, gaps).
+    temp_k : float
+        Fluid temperature (the gap conductances' viscosity). [K]
+    theta_rad : float
+        Shaft angle at standstill. [rad]
+
+    Returns
+    -------
+    float
+        ``V_eff / G_eff``: ``tau = C_eff / G_eff`` with ``C = V / K`` and the bulk modulus
+        ``K`` left out (a common factor, assumed equal for lines and chambers). [Pa s]
+
+    Notes
+    -----
+    The lines A and B (tied by the load orifice) are one node of volume ``V_A + V_B`` that
+    leaks to the case through the lands of the kidney ring (``G_land,A``, ``G_land,B``) and,
+    for each chamber open to a kidney slot at ``theta_rad`` (opening from
+    :func:`pumpfdi.physics.orifices.kidney_slot_area_m2`, as the prototype's right-hand
+    side), through its piston gap (``003_d91e7a90c08e2f43.txt`` eq. 3) and its barrel land;
+    the open chamber's volume ``V_i = V_0 + S a (1 + cos phi_i)``
+    (:func:`pumpfdi.physics.kinematics.chamber_volume_m3`) adds to the lines'. A chamber with
+    no slot opening (a piston at a dead centre, over the land between the kidneys) is a node
+    of its own, coupled to the lines only through the circumferential bridges of the dead zone
+    (``b_j``) and leaking through ``g_j`` (gap and land). Its own time constant
+    ``C_j / (b_j + g_j)`` is far below the lines' (~0.1 ms against 4-12 ms), so it follows the
+    lines quasi-statically, ``p_j = b_j / (b_j + g_j) p_L``, and loads them with the series
+    conductance and the scaled capacitance
+
+    .. math:: G_j = \\frac{b_j g_j}{b_j + g_j}, \\qquad
+              V_j^{eff} = V_j \\frac{b_j}{b_j + g_j}
+
+    All conductances from :func:`pumpfdi.prototype.leakage_conductances` at ``theta_rad``.
+    """
+    from pumpfdi.physics.kinematics import chamber_volume_m3
+    from pumpfdi.prototype import layout as lay
+    from pumpfdi.prototype import leakage_conductances
+    from pumpfdi.prototype.model import build_arrays
+
+    arrays = build_arrays(pump)
+    prm, n = arrays.prm, arrays.n_pistons
+    phi = theta_rad + 2.0 * math.pi * np.arange(n) / n
+    is_open = open_chambers(pump, theta_rad)
+    vol = np.asarray(chamber_volume_m3(phi, prm[lay.STROKE], prm[lay.A_P], prm[lay.V_DEAD]))
+    g = leakage_conductances(pump, temp_k, theta_rad=theta_rad)
+    leak = np.add(g.piston_gap_m3_s_pa, g.chamber_land_m3_s_pa)
+    pairs = g.chamber_port_bridge_m3_s_pa
+    bridge = np.array([a + b for a, b in pairs]) if pairs else np.zeros(n)
+    share = np.where(is_open, 1.0, bridge / np.fmax(bridge + leak, 1e-300))
+    v_eff = prm[lay.V_LA] + prm[lay.V_LB] + float(np.sum(vol * share))
+    g_eff = g.port_case_land_m3_s_pa + g.port_b_case_land_m3_s_pa + float(np.sum(leak * share))
+    return float(v_eff / g_eff)
+
+
+#: Shaft angles per piston pitch of the reference :func:`chamber_referral` refers to. [-]
+REFERRAL_ANGLES: Final = 48
+
+
+def chamber_referral(pump: Any, temp_k: float, theta_rad: float) -> float:
+    """Factor that refers a decay time constant measured at a standstill angle to the
+    pump's typical standstill (the median over the angles of a piston pitch). [-]
+
+    Parameters
+    ----------
+    pump : ParameterSet
+        Healthy parameter set.
+    temp_k : float
+        Fluid temperature. [K]
+    theta_rad : float
+        Shaft angle at standstill (:func:`standstill_angle_rad`). [rad]
+
+    Returns
+    -------
+    float
+        ``median_theta' tau(theta') / tau(theta)`` of :func:`lines_volume_per_conductance_pa_s`
+        (``theta'`` over one pitch ``2 pi / n``, the layout's period); exactly 1 when every
+        chamber is open at ``theta_rad``; NaN when the angle or the temperature is not
+        finite. [-]
+
+    Notes
+    -----
+    ``003_d91e7a90c08e2f43.txt`` 3.1, Fig. 6: ``tau = C / G``. Where the shaft stops is a
+    nuisance of the test (the motor's stop, the profile's speed scale), not of the pump's
+    health; a piston stopped at a dead centre is cut off from the lines and the decay is up
+    to 3 % slower on eha-mbd7 (4-10 healthy seed-sigmas of the feature; benchmarks/
+    RESULTS.md "Decay tail"). The median is the open-chamber value (the trapped angles are
+    a few degrees of each pitch).
+    """
+    if not (math.isfinite(theta_rad) and math.isfinite(temp_k)):
+        return math.nan
+    if open_chambers(pump, theta_rad).all():
+        return 1.0  # every open stop has the same C / G (measured: to 1e-4 over a pitch)
+    n = int(pump.geometry.n_pistons)
+    ref = [
+        lines_volume_per_conductance_pa_s(pump, temp_k, 2.0 * math.pi * i / (n * REFERRAL_ANGLES))
+        for i in range(REFERRAL_ANGLES)
+    ]
+    return float(np.median(ref)) / lines_volume_per_conductance_pa_s(pump, temp_k, theta_rad)
+
+
+def decay_tau_ref_s(run: Run, pump: Any) -> float:
+    """Unloading decay time constant referred to the fluid's reference viscosity and to every
+    chamber open to a port. [s]
+
+    Parameters
+    ----------
+    run : Run
+        A run with an unloading (the indicators' ``decay_tau_s``), ``temp_fluid_k`` and
+        ``shaft_angle_rad``.
+    pump : ParameterSet
+        Healthy parameter set (its fluid, valve plate and gaps).
+
+    Returns
+    -------
+    float
+        ``tau_ref = tau (eta(T_ref) / eta(T)) k_theta`` (``k_theta``:
+        :func:`chamber_referral` at the standstill angle); NaN when the decay, the temperature
+        or the standstill angle is not measurable. [s]
 
     Notes
     -----
@@ -249,11 +423,21 @@ def decay_tau_ref_s(run: Run, pump: Any) -> float:
     expansion) to fit, and its interpolation error between the library's temperatures no
     longer dominates the healthy scatter (measured on the 1.3.0 library: out-of-condition
     aeration residual at severity 0.2: 2.3 -> 3.3 healthy sigmas, docs/diagnosis.md).
+
+    Where the shaft stops sets which chambers are on the lines during the decay: a piston
+    stopped at a dead centre is cut off and the decay is up to 3 % slower
+    (:func:`chamber_referral`). The stopping angle is a nuisance of the test (the motor's
+    stop, the speed scale), not of the pump's health, so ``tau`` is referred to every chamber
+    open (compliance 1.1; before, the trapped-chamber runs were the 5.9-10.3 sigma healthy
+    tail of this feature, benchmarks/RESULTS.md "Decay tail").
     """
     from pumpfdi.signatures.indicators import unloading_decay
 
     tau = unloading_decay(run)[0]
-    return tau * viscosity_ratio(run, pump) if math.isfinite(tau) else math.nan
+    if not math.isfinite(tau):
+        return math.nan
+    k_theta = chamber_referral(pump, _run_temp_k(run), standstill_angle_rad(run))
+    return tau * viscosity_ratio(run, pump) * k_theta
 
 
 def compliance_features(run: Run, pump: Any) -> dict[str, float]:

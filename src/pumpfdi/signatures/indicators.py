@@ -327,6 +327,26 @@ def _unloading(c: _Ctx) -> dict[str, float]:
     return out
 
 
+def unloading_window(run: Run) -> slice | None:
+    """Sample slice of a run's unloading window (the one ``decay_tau_s`` is fitted on).
+
+    Parameters
+    ----------
+    run : Run
+        Any run.
+
+    Returns
+    -------
+    slice or None
+        The longest stretch with ``|speed| < 5 %`` of its maximum that follows motion (module
+        docstring, "unloading window"); ``None`` when the run has none.
+    """
+    if len(run.data) < 2:
+        return None
+    c = _Ctx(run, int(run.meta.get("n_pistons", DEFAULT_N_PISTONS)), 0.0)
+    return c.still_win
+
+
 def unloading_decay(run: Run) -> tuple[float, float]:
     """``(decay_tau_s, decay_p_inf_pa)`` of a run's unloading, the indicators' own fit.
 

@@ -2,9 +2,9 @@
 
 Three measurements (numbers in benchmarks/RESULTS.md, "Diagnosis accuracy", "decay tail"):
 
-- ``angles``: ideal-sensor pre-flight runs at 54 degC whose speed scale puts the standstill
-  angle every 0.75 deg over one piston pitch: the raw decay and the model's trapped-chamber
-  factor (``features.chamber_referral``) side by side.
+- ``angles [TEMP_K STEP_DEG]``: ideal-sensor pre-flight runs (default 327 K) whose speed
+  scale puts the standstill angle every 0.75 deg (default) over one piston pitch: the raw
+  decay and the model's trapped-chamber factor (``features.chamber_referral``) side by side.
 - ``scatter``: 16 noise seeds per temperature (30, 55, 80 degC; typical sensors; speed scale
   drawn uniformly in 0.95-1.05 as the library's calibration runs), two forced trapped stops
   (speed scale 1.0015 and 1.0114) and the faults fluid_aeration, distribution_plate_wear,
@@ -55,18 +55,18 @@ def _values(run: Any, pump: Any) -> tuple[float, float, float]:
     return tau, tau * viscosity_ratio(run, pump), decay_tau_ref_s(run, pump)
 
 
-def angles() -> None:
+def angles(temp_k: float = 327.0, step_deg: float = 0.75) -> None:
     from pumpfdi.diagnosis.features import chamber_referral, standstill_angle_rad
     from pumpfdi.params import load_pump
     from pumpfdi.signatures.indicators import unloading_decay
 
     pump = load_pump("eha-mbd7")
     rows = []
-    for a in np.arange(0.0, 360.0 / 7.0, 0.75):
-        run = _sim(327.0, 1.0 + (a - 45.0) / PROFILE_TURN_DEG, 1, sensors="ideal")
+    for a in np.arange(0.0, 360.0 / 7.0, step_deg):
+        run = _sim(temp_k, 1.0 + (a - 45.0) / PROFILE_TURN_DEG, 1, sensors="ideal")
         th = standstill_angle_rad(run)
         rows.append((math.degrees(th) % (360.0 / 7.0), unloading_decay(run)[0],
-                     chamber_referral(pump, 327.0, th)))  # fmt: skip
+                     chamber_referral(pump, temp_k, th)))  # fmt: skip
     base = float(np.median([r[1] for r in rows]))
     for a, tau, k in rows:
         print(f"{a:6.2f} deg  tau/median {tau / base:.4f}  model 1/k {1 / k:.4f}  "
@@ -127,5 +127,8 @@ def library() -> None:
 
 if __name__ == "__main__":
     what = sys.argv[1:] or ["angles", "scatter", "library"]
-    for w in what:
-        {"angles": angles, "scatter": scatter, "library": library}[w]()
+    if what[0] == "angles" and len(what) == 3:  # angles TEMP_K STEP_DEG
+        angles(float(what[1]), float(what[2]))
+    else:
+        for w in what:
+            {"angles": angles, "scatter": scatter, "library": library}[w]()

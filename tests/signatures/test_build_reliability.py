@@ -8,6 +8,7 @@ the same command again resumes. The others run small builds in this process.
 
 from __future__ import annotations
 
+import contextlib
 import json
 import logging
 import os
@@ -80,10 +81,8 @@ def _start_once(profile: Path, out: Path) -> subprocess.Popen[bytes] | None:
     # cache the 60 ms cases finish in milliseconds, and a build that completes before the test
     # acts on it made this test fail at random (CI, 2026-12-17). Stopped, it still holds its
     # lock and its pipes; _stop sends the signal first and then lets it run on.
-    try:
+    with contextlib.suppress(ProcessLookupError):  # the group is gone: the build has ended
         os.killpg(proc.pid, signal.SIGSTOP)
-    except ProcessLookupError:  # the group is gone: the build has ended
-        pass
     if proc.poll() is not None:  # ended before the stop
         proc.communicate(timeout=30)
         return None

@@ -28,20 +28,28 @@ The threshold of ``G`` is conformal on healthy rows held apart (:meth:`Signature
 the detector's calibration runs), as the detector's: the statistic is not chi-square
 distributed (the maximum over classes and severities, heavy-tailed residuals).
 
-**Each class against its own healthy noise** (``per_class=True``). The healthy noise projected
+**Each class against its own healthy noise** (``per_class="variance"`` or ``"tail"``). The
+healthy noise projected
 on one class's curve need not have unit variance: residuals that are correlated along that
 direction give it more (measured on the shipped library's 300 calibration runs: the 99 %
 quantile of ``g_f`` is 61.6 for aeration, 15.7 for accumulator precharge loss), and one
 threshold on ``max_f g_f`` is then set by the noisiest direction, blinding the quiet ones. With
-``per_class`` each ``g_f`` is divided by the healthy second moment of the projection of the
+``"variance"`` each ``g_f`` is divided by the healthy second moment of the projection of the
 (whitened) residuals on the class's first curve segment, ``v_f = E[(x . u_f)^2]``: for a ray
 ``g_f = (x . u_f)^2`` (when positive), so ``g_f / v_f`` is the one-dimensional GLR of the
 projection under its own healthy variance (Basseville and Nikiforov 1993, sec. 2.4), and
 ``T = max_f g_f / v_f`` is the single-step *max-T* (equivalently *min-p*, every class's
 p-value the same decreasing function of its studentised statistic) of Westfall and Young,
 *Resampling-Based Multiple Testing*, Wiley 1993, ch. 2, whose family-wise threshold is
-calibrated on the joint healthy distribution - here conformally, on the calibration rows. The
-classes' own conformal (rank) p-values were not used: with ``n`` calibration rows the
+calibrated on the joint healthy distribution - here conformally, on the calibration rows.
+With ``"tail"`` (the Diagnoser's choice, :data:`pumpfdi.diagnosis.diagnoser.GLR_PER_CLASS`)
+each ``g_f`` becomes its healthy ``-log p_f``: linear in ``g_f`` up to the class's healthy
+:data:`TAIL_QUANTILE` ``u_f`` (the conformal rank there), beyond it the exponential tail
+``-log(1 - q) + (g_f - u_f) / beta_f`` with ``beta_f`` the mean healthy exceedance (peaks over
+threshold; Coles, *An Introduction to Statistical Modeling of Extreme Values*, Springer 2001,
+ch. 4, the shape-0 generalised Pareto), at least :data:`TAIL_SCALE_FLOOR`; the statistic is
+``max_f`` of these, i.e. the min-p over classes, again calibrated conformally. The classes'
+own conformal (rank) p-values were not used: with ``n`` calibration rows the
 smallest is ``1/(n + 1)`` while ``K`` nearly independent classes at a family-wise 1 % need
 about ``0.01/K`` (``n = 300``, ``K ~ 10``: 0.0033 against 0.001), so their min-p cannot hold
 the rate (measured: benchmarks/RESULTS.md "dev campaign 20261222, model 1.5.0").
@@ -152,10 +160,11 @@ class SignatureGLR(ConformalStatisticMixin, OutlierMixin, BaseEstimator):  # typ
     ----------
     false_alarm_rate : float
         Probability of calling a healthy run faulty, in (0, 1) (:meth:`calibrate`). [-]
-    per_class : bool
-        Divide each class's ``g_f`` by the healthy second moment of the projection on its
-        curve (``v_f``, module docstring): every class against its own healthy noise
-        (max-T of Westfall and Young 1993). ``False``: one common scale, ``G = max_f g_f``.
+    per_class : str
+        Every class against its own healthy noise (module docstring): ``"variance"`` divides
+        each ``g_f`` by the healthy second moment of the projection on its curve (max-T of
+        Westfall and Young 1993), ``"tail"`` maps it to its healthy ``-log p_f`` (exponential
+        tail beyond :data:`TAIL_QUANTILE`), ``"none"``: one common scale, ``G = max_f g_f``.
     covariance : str
         Whitening beyond the per-residual ``scale``: ``"diagonal"`` (none), ``"ledoit_wolf"``
         or ``"oas"`` (the shrunk covariance of the healthy calibration rows).
@@ -175,8 +184,11 @@ class SignatureGLR(ConformalStatisticMixin, OutlierMixin, BaseEstimator):  # typ
         Signature curves in the residuals divided by ``scale_``. [-]
     whitening_ : ndarray of shape (n_features, n_features)
         ``S^(-1/2)`` applied after ``scale_`` (the identity for ``"diagonal"``). [-]
+    tail_start_ : ndarray of shape (n_classes,)
+        ``u_f``, the healthy :data:`TAIL_QUANTILE` of ``g_f`` (``"tail"``; zeros otherwise). [-]
     class_scale_ : ndarray of shape (n_classes,)
-        ``v_f`` (ones unless ``per_class``). [-]
+        ``v_f`` (``"variance"``) or the tail scale ``beta_f`` (``"tail"``); ones for
+        ``"none"``. [-]
     oof_scores_ : ndarray
         Cross-fitted statistic of each calibration row, in their order. [-]
     calibration_scores_ : ndarray
@@ -367,8 +379,8 @@ class SignatureGLR(ConformalStatisticMixin, OutlierMixin, BaseEstimator):  # typ
         return g, s
 
     def statistic(self, X: Any) -> FloatArray:
-        """``max_f g_f / v_f``: the GLR of the best-fitting signature, each class against its
-        own healthy noise (``v_f = 1`` unless ``per_class``). [-]"""
+        """The GLR of the best-fitting signature, each class standardised against its own
+        healthy noise (``per_class``: ``g_f / v_f`` or ``-log p_f``; ``g_f`` for ``"none"``). [-]"""
         g = self.class_glr(X)[0]
         out: FloatArray = self._standardise(g, self.tail_start_, self.class_scale_).max(axis=1)
         return out

@@ -267,3 +267,69 @@ def test_novelty_whitened_by_the_healthy_correlation_sees_a_direction_the_noise_
     assert np.mean(diag.predict(novel) == -1) <= 0.5
     with pytest.raises(ValueError, match="covariance"):
         SignatureNovelty(covariance="full").fit(known, labels)
+
+
+def test_novelty_curves_follow_the_operating_condition() -> None:
+    # a known fault whose signature turns with the condition: residual 0 at c = -1, residual 1
+    # at c = +1 (a leakage residual that scales with viscosity does this to its flow/pressure
+    # split). A novel fault at c = -1 moving residual 1 only is what the known fault does at
+    # c = +1: condition-free curves (the level's median) call it known, conditional ones novel.
+    rng = np.random.default_rng(21)
+    n = 300
+    c = rng.choice(np.linspace(-1.0, 1.0, 5), n)
+    levels = rng.choice([0.25, 0.5, 1.0], n)
+
+    def known_at(cc: np.ndarray, s: np.ndarray) -> np.ndarray:
+        x = np.zeros((len(cc), 3))
+        x[:, 0] = 30.0 * s * (1.0 - 0.5 * (1.0 + cc))
+        x[:, 1] = 30.0 * s * 0.5 * (1.0 + cc)
+        return x + rng.standard_normal(x.shape)
+
+    known = known_at(c, levels)
+    labels = np.full(n, "a")
+    groups = np.searchsorted(np.linspace(-1.0, 1.0, 5), c)
+    with_c = SignatureNovelty(novelty_rate=0.02, n_conditions=1).fit(
+        np.column_stack([known, c]), labels, groups=groups, severity=levels
+    )
+    without = SignatureNovelty(novelty_rate=0.02).fit(known, labels, groups=groups, severity=levels)
+    m = 500
+    c_new = rng.uniform(-1.0, 1.0, m)  # conditions between the library's
+    fresh = known_at(c_new, rng.uniform(0.25, 1.0, m))
+    novel = rng.standard_normal((m, 3))
+    novel[:, 1] += 30.0 * rng.uniform(0.5, 1.0, m)
+    c_novel = np.full(m, -1.0)
+    assert np.mean(with_c.predict(np.column_stack([fresh, c_new])) == -1) <= 0.05
+    assert np.mean(with_c.predict(np.column_stack([novel, c_novel])) == -1) >= 0.95
+    assert np.mean(without.predict(novel) == -1) <= 0.1
+    with pytest.raises(ValueError, match="condition columns must be finite"):
+        with_c.predict(np.array([[0.0, 0.0, 0.0, np.nan]]))
+
+
+def test_novelty_max_norm_sees_one_residual_among_many() -> None:
+    # 30 residuals; two known faults move residuals 0 and 1. A novel fault moves residual 2 by
+    # 6 healthy sigmas only: the largest residual sees it (the max of 30 unit normals is about
+    # 3), the length much less often (E|n|^2 = 30: sqrt(30 + 36) = 8.1 against sqrt(30) = 5.5
+    # plus its spread)
+    rng = np.random.default_rng(22)
+    n, p = 400, 30
+    levels = rng.choice([0.25, 0.5, 1.0], n)
+    known = rng.standard_normal((n, p))
+    half = n // 2
+    known[:half, 0] += 30.0 * levels[:half]
+    known[half:, 1] += 30.0 * levels[half:]
+    labels = np.repeat(["a", "b"], half)
+    fresh = rng.standard_normal((1000, p))
+    fresh[:, 0] += 30.0 * rng.uniform(0.25, 1.0, 1000)
+    novel = rng.standard_normal((1000, p))
+    novel[:, 2] += 6.0
+    flagged = {}
+    for norm in ("max", "l2"):
+        est = SignatureNovelty(novelty_rate=0.02, norm=norm).fit(
+            known, labels, groups=np.arange(n) % 10, severity=levels
+        )
+        assert np.mean(est.predict(fresh) == -1) <= 0.05
+        flagged[norm] = float(np.mean(est.predict(novel) == -1))
+    assert flagged["max"] >= 0.9
+    assert flagged["l2"] <= flagged["max"] - 0.25
+    with pytest.raises(ValueError, match="norm"):
+        SignatureNovelty(norm="l1").fit(known, labels)

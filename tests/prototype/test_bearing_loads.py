@@ -185,27 +185,37 @@ def test_swash_plate_jacobian_matches_finite_differences() -> None:
     jacobian_check(pumpfdi.load_pump("swash-10"), L.LOAD_ORIFICE, L.DRIVE_TORQUE, 50e5)
 
 
-def test_swash_plate_bearing_torque_jacobian_terms_match_finite_differences() -> None:
-    # The bearing terms are ~1e-3 of the torque row, below the whole-row check's resolution:
-    # isolate them as the difference between the swash-plate and the bent-axis law (all other
-    # terms are identical) and check d(torque row)/d(p_i, p_c, theta) of that difference.
-    pump = pumpfdi.load_pump("swash-10")
-    m = build_arrays(pump)
+def _bearing_terms_vs_fd(
+    pump_id: str,
+    profile: tuple[float, float, float, float],
+    theta: float,
+    chambers: tuple[float, float, int],
+    ports: tuple[float, float, float, float],
+    toggle: int,
+    h_theta: float,
+) -> tuple[np.ndarray, dict[int, float], list[int]]:
+    """The bearing terms of the torque-drive Jacobian row, isolated as the difference between
+    parameter ``toggle`` at 1 and at 0 (every other term identical), and central differences
+    of that difference of the residual, for the columns p_i, p_c and theta.
+
+    ``profile`` is (speed, torque, temperature, orifice area), ``chambers`` (mean, spread,
+    seed) of the chamber pressures, ``ports`` (p_a, p_b, p_c, p_acc)."""
+    m = build_arrays(pumpfdi.load_pump(pump_id))
     n = m.n_pistons
     ns = L.n_states(n)
     pt = np.array([0.0])
     pv = np.zeros((1, len(L.PROFILE_COLUMNS)))
-    pv[0, [L.C_SPEED, L.C_TORQUE, L.C_TEMP, L.C_ORIF]] = [157.0, 40.0, 313.15, 2.8e-6]
-    rng = np.random.default_rng(3)
+    pv[0, [L.C_SPEED, L.C_TORQUE, L.C_TEMP, L.C_ORIF]] = profile
+    rng = np.random.default_rng(chambers[2])
     y = np.zeros(ns)
     i_pa, i_pb, i_pc, i_acc, *_ = L.offsets(n)
-    y[L.TH], y[L.OM] = 0.37, 157.0
-    y[L.P0 : L.P0 + n] = 150e5 + 100e5 * rng.standard_normal(n)
-    y[[i_pa, i_pb, i_pc, i_acc]] = [302e5, 2e5, 2.2e5, 2e5]
+    y[L.TH], y[L.OM] = theta, profile[0]
+    y[L.P0 : L.P0 + n] = chambers[0] + chambers[1] * rng.standard_normal(n)
+    y[[i_pa, i_pb, i_pc, i_acc]] = ports
 
-    def row(yy: np.ndarray, swash: float, wj: bool) -> tuple[float, np.ndarray]:
+    def row(yy: np.ndarray, on: float, wj: bool) -> tuple[float, np.ndarray]:
         prm = m.prm.copy()
-        prm[L.SWASH] = swash
+        prm[toggle] = on
         f, jac = np.zeros(ns), np.zeros((ns, ns))
         cm = m.compiled(pt, pv, L.LOAD_ORIFICE, L.DRIVE_TORQUE, prm=prm)
         evaluate(0.0, yy, cm, f, jac, np.zeros(L.N_OUT), wj)
@@ -213,21 +223,34 @@ def test_swash_plate_bearing_torque_jacobian_terms_match_finite_differences() ->
 
     diff_jac = row(y, 1.0, True)[1] - row(y, 0.0, True)[1]
     cols = [*range(L.P0, L.P0 + n), i_pc, L.TH]
+    fd = {}
     for j in cols:
-        h = 1e-3 if j == L.TH else 1e2
+        h = h_theta if j == L.TH else 1e2
         up, dn = y.copy(), y.copy()
         up[j] += h
         dn[j] -= h
-        fd = ((row(up, 1.0, False)[0] - row(up, 0.0, False)[0])
-              - (row(dn, 1.0, False)[0] - row(dn, 0.0, False)[0])) / (2 * h)  # fmt: skip
-        # central differences of a smooth law: 1e-4 relative, or 1e-6 of the largest bearing
-        # term of the pressure columns where the difference itself is ~0; the angle column is
-        # 0 in both laws (a rotating vector's magnitude), its FD is round-off: the row
-        # (~1e4 1/s2) x 1e-16 / 2e-3 rad ~ 1e-9, so 1e-8 absolute
-        scale = np.max(np.abs(diff_jac[cols[:-2]]))
+        fd[j] = ((row(up, 1.0, False)[0] - row(up, 0.0, False)[0])
+                 - (row(dn, 1.0, False)[0] - row(dn, 0.0, False)[0])) / (2 * h)  # fmt: skip
+    return diff_jac, fd, cols
+
+
+def test_swash_plate_bearing_torque_jacobian_terms_match_finite_differences() -> None:
+    # The bearing terms are ~1e-3 of the torque row, below the whole-row check's resolution:
+    # isolate them as the difference between the swash-plate and the bent-axis law (all other
+    # terms are identical) and check d(torque row)/d(p_i, p_c, theta) of that difference.
+    diff_jac, fd, cols = _bearing_terms_vs_fd(
+        "swash-10", (157.0, 40.0, 313.15, 2.8e-6), 0.37, (150e5, 100e5, 3),
+        (302e5, 2e5, 2.2e5, 2e5), L.SWASH, 1e-3,
+    )  # fmt: skip
+    # central differences of a smooth law: 1e-4 relative, or 1e-6 of the largest bearing
+    # term of the pressure columns where the difference itself is ~0; the angle column is
+    # 0 in both laws (a rotating vector's magnitude), its FD is round-off: the row
+    # (~1e4 1/s2) x 1e-16 / 2e-3 rad ~ 1e-9, so 1e-8 absolute
+    scale = np.max(np.abs(diff_jac[cols[:-2]]))
+    for j in cols:
         tol = 1e-8 if j == L.TH else 1e-6 * scale
-        assert diff_jac[j] == pytest.approx(fd, rel=1e-4, abs=tol), j
-    assert np.max(np.abs(diff_jac[L.P0 : L.P0 + n])) > 0.0  # the terms exist
+        assert diff_jac[j] == pytest.approx(fd[j], rel=1e-4, abs=tol), j
+    assert scale > 0.0  # the terms exist
 
 
 def test_run_piston_thrust_loads_of_a_swash_plate_run() -> None:
@@ -256,45 +279,17 @@ def test_run_piston_thrust_loads_of_a_swash_plate_run() -> None:
 
 def test_bent_axis_bearing_torque_jacobian_terms_match_finite_differences() -> None:
     # the bent-axis bearing reactions (force and moment couple) in the torque-drive Jacobian:
-    # isolated as the difference between the bearing multiplier 1 and 0 (every other term
-    # identical), d(torque row)/d(p_i, p_c, theta) of that difference against central
-    # differences of the residual
-    pump = pumpfdi.load_pump("eha-mbd7")
-    m = build_arrays(pump)
-    n = m.n_pistons
-    ns = L.n_states(n)
-    pt = np.array([0.0])
-    pv = np.zeros((1, len(L.PROFILE_COLUMNS)))
-    pv[0, [L.C_SPEED, L.C_TORQUE, L.C_TEMP, L.C_ORIF]] = [628.0, 3.0, 313.15, 1.5e-6]
-    rng = np.random.default_rng(4)
-    y = np.zeros(ns)
-    i_pa, i_pb, i_pc, i_acc, *_ = L.offsets(n)
-    y[L.TH], y[L.OM] = 0.53, 628.0
-    y[L.P0 : L.P0 + n] = 120e5 + 80e5 * rng.standard_normal(n)
-    y[[i_pa, i_pb, i_pc, i_acc]] = [200e5, 50e5, 2.2e5, 50e5]
-
-    def row(yy: np.ndarray, mult: float, wj: bool) -> tuple[float, np.ndarray]:
-        prm = m.prm.copy()
-        prm[L.BR_MULT] = mult
-        f, jac = np.zeros(ns), np.zeros((ns, ns))
-        cm = m.compiled(pt, pv, L.LOAD_ORIFICE, L.DRIVE_TORQUE, prm=prm)
-        evaluate(0.0, yy, cm, f, jac, np.zeros(L.N_OUT), wj)
-        return float(f[L.OM]), jac[L.OM].copy()
-
-    diff_jac = row(y, 1.0, True)[1] - row(y, 0.0, True)[1]
-    cols = [*range(L.P0, L.P0 + n), i_pc, L.TH]
-    scale = np.max(np.abs(diff_jac[L.P0 : L.P0 + n]))
+    # isolated as the difference between the bearing multiplier 1 and 0
+    diff_jac, fd, cols = _bearing_terms_vs_fd(
+        "eha-mbd7", (628.0, 3.0, 313.15, 1.5e-6), 0.53, (120e5, 80e5, 4),
+        (200e5, 50e5, 2.2e5, 50e5), L.BR_MULT, 1e-4,
+    )  # fmt: skip
+    scale = np.max(np.abs(diff_jac[cols[:-2]]))
     assert scale > 0.0  # the terms exist
     for j in cols:
-        h = 1e-4 if j == L.TH else 1e2
-        up, dn = y.copy(), y.copy()
-        up[j] += h
-        dn[j] -= h
-        fd = ((row(up, 1.0, False)[0] - row(up, 0.0, False)[0])
-              - (row(dn, 1.0, False)[0] - row(dn, 0.0, False)[0])) / (2 * h)  # fmt: skip
         # the Jacobian's bearing slopes are central differences of the SKF kernels (step 1e-4
         # of the load): 1e-3 relative, or 1e-5 of the largest pressure term where ~0
-        assert diff_jac[j] == pytest.approx(fd, rel=1e-3, abs=1e-5 * scale), j
+        assert diff_jac[j] == pytest.approx(fd[j], rel=1e-3, abs=1e-5 * scale), j
     # the reactions turn with the shaft (the moment couple): the angle column is not small,
     # measured 2.8e6 x the largest pressure term (Pa/rad), i.e. ~28 bar per radian
     assert abs(diff_jac[L.TH]) > 1e5 * scale

@@ -291,9 +291,9 @@ def diagnose_row(
     cols, skipped = model.available(row, zf)
     m = model.submodel(cols)
     z = zf[list(cols)].to_numpy(dtype=float)[None, :]
-    sc = model.scores(z, m)
-    assert model.residuals_ is not None
     x = np.array([[cond[c] for c in model.conditions_]])
+    sc = model.scores(z, m, x)
+    assert model.residuals_ is not None
     outside = [c for c, o in zip(model.conditions_, model.residuals_.outside_range(
         np.hstack([x, np.zeros((1, len(model.candidates_)))]))[0], strict=True) if o]  # fmt: skip
     all_notes = list(notes)
@@ -368,7 +368,7 @@ def diagnose_row(
         conditions=conditions,
         residuals=residuals,
         drivers=tuple(drivers),
-        nearest=tuple(model.nearest(z, m)) if state != "healthy" else (),
+        nearest=tuple(model.nearest(z, m, x)) if state != "healthy" else (),
         ekf=ekf,
         skipped=skipped,
         notes=tuple(all_notes),

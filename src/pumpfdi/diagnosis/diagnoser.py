@@ -71,7 +71,7 @@ from pumpfdi.errors import InputError
 FloatArray = npt.NDArray[np.float64]
 
 #: Version of the diagnosis models (enters the provenance and the fit cache key).
-MODEL_VERSION: Final = "1.5.0"  # the GLR per class against its own healthy tail, whitened
+MODEL_VERSION: Final = "1.6.0"  # novelty: curves at the run's condition, largest residual
 #: Condition columns, in order, when present and varying in the library's healthy rows.
 CONDITION_COLUMNS: Final = ("temp_mean_k", "cond_charge_pa", "speed_mean_rad_s")
 #: Indicator columns that describe the test, not the pump's health.
@@ -129,6 +129,12 @@ GLR_COVARIANCE: Final = "ledoit_wolf"
 #: covariance of the calibration runs, or ``"diagonal"``. Measured: benchmarks/RESULTS.md
 #: "dev campaign 20261222, model 1.5.0".
 NOVELTY_COVARIANCE: Final = "diagonal"
+#: Distance of a run to the nearest signature curve (:class:`.novelty.SignatureNovelty`
+#: ``norm``): ``"max"``, the largest residual of the difference (the structured-residual
+#: test), or ``"l2"``, its length; the curves follow the operating condition. Measured on
+#: campaign 20261225 (benchmarks/RESULTS.md, "Novelty 1.6.0"): unknown at severity >= 0.25
+#: 79.6 % (l2, condition-free curves) -> 87 % (l2, conditional) -> 94 % (max, conditional).
+NOVELTY_NORM: Final = "max"
 #: Whether a single fault's severity is the maximiser of its GLR along its signature curve
 #: (:class:`.glr.CurveSeverity`) instead of the Gaussian process of
 #: :class:`.severity.SeverityRegressor`. Off: measured on the dev campaigns 20261217/18/19
@@ -659,9 +665,11 @@ class Diagnoser:
         novelty = None
         if faulty.sum() >= 3:
             novelty = SignatureNovelty(
-                self.novelty_rate, n_splits=self.n_splits, covariance=NOVELTY_COVARIANCE
+                self.novelty_rate, n_splits=self.n_splits, covariance=NOVELTY_COVARIANCE,
+                n_conditions=len(self.conditions_), norm=NOVELTY_NORM,
             ).fit(
-                z[faulty], labels[faulty], groups=groups[faulty], severity=sev1[faulty],
+                np.hstack([z, self._conditions(t)])[faulty], labels[faulty],
+                groups=groups[faulty], severity=sev1[faulty],
                 healthy=(None if self.z_calibration_ is None
                          else np.nan_to_num(self.z_calibration_[:, idx], nan=0.0)),
             )  # fmt: skip
@@ -765,8 +773,14 @@ class Diagnoser:
                 cols.append(c)
         return tuple(cols), skipped
 
-    def scores(self, z: FloatArray, models: _Models) -> dict[str, Any]:
-        """Detector, novelty and classifier outputs for residual rows ``z`` (n, columns)."""
+    def _conditions(self, rows: pd.DataFrame) -> FloatArray:
+        """The operating-condition columns (``conditions_``) of table rows."""
+        out: FloatArray = rows.reindex(columns=self.conditions_).to_numpy(dtype=float)
+        return out
+
+    def scores(self, z: FloatArray, models: _Models, cond: FloatArray) -> dict[str, Any]:
+        """Detector, novelty and classifier outputs for residual rows ``z`` (n, columns) at
+        the operating conditions ``cond`` (n, ``conditions_``)."""
         zz = np.nan_to_num(z, nan=0.0)
         d2 = models.detector.statistic(zz)
         dc = models.detect_classifier
@@ -792,8 +806,9 @@ class Diagnoser:
             "classes": list(models.classifier.classes_),
         }
         if models.novelty is not None:
-            out["ratio"] = models.novelty.ratio(z)
-            out["novel"] = models.novelty.predict(z) < 0
+            zc = np.hstack([z, cond])
+            out["ratio"] = models.novelty.ratio(zc)
+            out["novel"] = models.novelty.predict(zc) < 0
         else:
             out["ratio"] = np.full(len(z), np.nan)
             out["novel"] = np.zeros(len(z), dtype=bool)
@@ -852,11 +867,14 @@ class Diagnoser:
             return sev[0], ints[0]
         return tuple(sev), tuple(ints)
 
-    def nearest(self, z: FloatArray, models: _Models, k: int = 3) -> list[dict[str, Any]]:
-        """The ``k`` nearest library signatures (faulty rows) of one row."""
+    def nearest(
+        self, z: FloatArray, models: _Models, cond: FloatArray, k: int = 3
+    ) -> list[dict[str, Any]]:
+        """The ``k`` nearest library signatures (faulty rows) of one row (residuals ``z``,
+        operating condition ``cond``)."""
         if models.novelty is None or self.table_ is None or self.labels_ is None:
             return []
-        d, idx = models.novelty.nearest(z, k)
+        d, idx = models.novelty.nearest(np.hstack([z, cond]), k)
         faulty_rows = self.table_[self.labels_ != HEALTHY].reset_index(drop=True)
         out = []
         for dist, i in zip(d[0], idx[0], strict=True):

@@ -5,14 +5,32 @@ structured-residual idea of model-based FDI (``003_d91e7a90c08e2f43.txt`` sec. 1
 has its signature; Gertler, *Fault Detection and Diagnosis in Engineering Systems*, Marcel
 Dekker 1998, ch. 6-7): each library class (a single fault, or a pair) is a **signature curve**
 in the space of compressed residuals ``u = asinh(z / 3)``: the polyline from the healthy origin
-through the class's median residual vector at each of its severity levels. A run of a known
+through the class's residual vector at each of its severity levels. A run of a known
 fault at any severity or condition lies near its fault's curve; a fault the library lacks
 moves the residuals in a direction no curve takes.
 
-The score of a run is its distance to the nearest curve (the last segment extended by half
-its length, for severities a little beyond the library's), each residual divided by the
-pooled within-level scatter of ``u`` (how far rows of one class and severity spread over
-conditions and noise seeds), floored at the healthy scatter (``z`` = 1 sigma, ``u`` = 1/3).
+**The curves follow the operating condition** (``n_conditions`` > 0: the last columns of ``X``
+are the run's condition, as for :class:`.residuals.NominalResiduals`). Residuals remove the
+healthy pump's dependence on the condition, not the fault's: a leakage fault's flow residual
+scales with the viscosity (``003_d91e7a90c08e2f43.txt`` eq. 3), a compliance fault's decay with
+the line pressure. Each node is therefore the least-squares plane ``a + B c`` of the level's
+rows over the standardised condition ``c`` (the median, ``B = 0``, where a level has fewer than
+:data:`MIN_CONDITIONAL_ROWS` rows or one condition), and a run is compared with the curve at its
+own condition. Measured on campaign 20261225 (benchmarks/RESULTS.md, "Novelty 1.6.0"): the
+out-of-condition scatter of the library's rows about their own curve falls, so the threshold
+falls, and the faults whose signature is small against that scatter (pre-charge loss,
+aeration) are seen.
+
+The score of a run is its whitened residual to the nearest point of the nearest curve (the
+last segment extended by half its length, for severities a little beyond the library's), each
+residual divided by the pooled within-level scatter of ``u`` about the nodes (how far rows of
+one class and severity spread over conditions and noise seeds), floored at the healthy scatter
+(``z`` = 1 sigma, ``u`` = 1/3). ``norm="max"`` (the default) scores the largest single
+residual of that difference, ``norm="l2"`` its length. The maximum is the structured-residual
+test (Gertler 1998, ch. 6-7: each residual against its own threshold): a fault the library
+lacks typically fires one or two residuals no known fault moves, and the length over 26
+residuals buries a 6-sigma component under the other residuals' noise (``E|n|^2 = p``), while
+the maximum of ``p`` unit residuals grows only as ``sqrt(2 log p)``.
 
 The threshold is conformal, like the detector's (:mod:`pumpfdi.diagnosis.detect`): the
 scores of the library's own faulty rows with the curves rebuilt without their operating
@@ -38,6 +56,12 @@ from pumpfdi.diagnosis.detect import ConformalStatisticMixin, conformal_threshol
 FloatArray = npt.NDArray[np.float64]
 #: Extension of a curve's last segment beyond its largest severity (fraction of its length).
 EXTEND: float = 0.5
+#: Fewest rows of one class and severity level for a node that follows the condition (below,
+#: the level's median): a plane over 3 conditions needs 4 rows, and twice that to be more than
+#: an interpolation of noise. [-]
+MIN_CONDITIONAL_ROWS: int = 8
+#: Distances of a run to a curve: ``"max"`` (largest residual) or ``"l2"`` (length).
+NORMS: tuple[str, ...] = ("max", "l2")
 
 
 def _compress(x: FloatArray) -> FloatArray:
@@ -50,40 +74,73 @@ def _curves(
     labels: npt.NDArray[Any],
     severity: FloatArray,
     floor: float = 1.0 / COMPRESS_SCALE,
-) -> tuple[list[FloatArray], FloatArray]:
-    """Polyline nodes per class (origin first) and the pooled within-level scatter."""
+    cond: FloatArray | None = None,
+) -> tuple[list[tuple[FloatArray, FloatArray]], FloatArray]:
+    """Nodes per class (origin first) as ``(a, B)``, the node at condition ``c`` being
+    ``a + c @ B`` (``a`` of shape (levels + 1, p), ``B`` of shape (levels + 1, q, p)), and the
+    pooled within-level scatter about the nodes."""
+    c = np.zeros((u.shape[0], 0)) if cond is None else cond
+    q = c.shape[1]
     curves, dev = [], []
     for lb in np.unique(labels):
         rows = labels == lb
-        nodes = [np.zeros(u.shape[1])]
+        a, b = [np.zeros(u.shape[1])], [np.zeros((q, u.shape[1]))]
         for s in np.unique(severity[rows]):
             lvl = rows & (severity == s)
-            med = np.median(u[lvl], axis=0)
-            nodes.append(med)
-            dev.append(u[lvl] - med)
-        curves.append(np.asarray(nodes))
+            varies = q > 0 and bool(np.all(np.ptp(c[lvl], axis=0) > 0.0))
+            if varies and lvl.sum() >= MIN_CONDITIONAL_ROWS:
+                design = np.hstack([np.ones((int(lvl.sum()), 1)), c[lvl]])
+                coef = np.linalg.lstsq(design, u[lvl], rcond=None)[0]
+                a.append(coef[0])
+                b.append(coef[1:])
+                dev.append(u[lvl] - design @ coef)
+            else:
+                med = np.median(u[lvl], axis=0)
+                a.append(med)
+                b.append(np.zeros((q, u.shape[1])))
+                dev.append(u[lvl] - med)
+        curves.append((np.asarray(a), np.asarray(b)))
     d = np.vstack(dev) if dev else np.zeros((1, u.shape[1]))
     scale = 1.4826 * np.median(np.abs(d), axis=0)  # robust standard deviation
     # no signature is known better than the healthy scatter: z ~ 1 sigma is u ~ 1/3
     return curves, np.maximum(scale, floor)
 
 
-def _distance(p: FloatArray, curves: list[FloatArray], scale: FloatArray) -> FloatArray:
-    """Whitened distance of each row of ``p`` to the nearest curve."""
-    q = p / scale
+def _distance(
+    p: FloatArray,
+    curves: list[tuple[FloatArray, FloatArray]],
+    scale: FloatArray,
+    cond: FloatArray | None = None,
+    norm: str = "max",
+) -> FloatArray:
+    """Whitened distance of each row of ``p`` to the nearest curve at the row's condition.
+
+    Along each curve the point of least squares; its difference's largest residual
+    (``"max"``) or length (``"l2"``); the smallest over the curves."""
+    c = np.zeros((p.shape[0], 0)) if cond is None else cond
+    qn = p / scale
     best = np.full(p.shape[0], np.inf)
-    for nodes in curves:
-        w = nodes / scale
-        for i in range(len(w) - 1):
-            a, b = w[i], w[i + 1]
-            ab = b - a
-            den = float(ab @ ab)
-            hi = 1.0 + EXTEND if i == len(w) - 2 else 1.0
-            t = np.clip(((q - a) @ ab) / den, 0.0, hi) if den > 0.0 else np.zeros(len(q))
-            d = np.linalg.norm(q - (a + t[:, None] * ab), axis=1)
-            best = np.minimum(best, d)
-        if len(w) == 1:
-            best = np.minimum(best, np.linalg.norm(q - w[0], axis=1))
+    for a, b in curves:
+        w = (a[None, :, :] + np.einsum("nq,lqp->nlp", c, b)) / scale  # (n, levels + 1, p)
+        n_nodes = w.shape[1]
+        curve_l2 = np.full(p.shape[0], np.inf)
+        curve = np.full(p.shape[0], np.inf)
+        for i in range(max(n_nodes - 1, 1)):
+            start = w[:, i]
+            t = np.zeros(len(qn))
+            ab = np.zeros_like(start)
+            if n_nodes > 1:
+                ab = w[:, i + 1] - start
+                den = np.einsum("np,np->n", ab, ab)
+                hi = 1.0 + EXTEND if i == n_nodes - 2 else 1.0
+                proj = np.einsum("np,np->n", qn - start, ab)
+                t = np.clip(proj / np.where(den > 0.0, den, 1.0), 0.0, hi) * (den > 0.0)
+            r = qn - (start + t[:, None] * ab)
+            l2 = np.linalg.norm(r, axis=1)
+            closer = l2 < curve_l2
+            curve_l2 = np.where(closer, l2, curve_l2)
+            curve = np.where(closer, np.abs(r).max(axis=1) if norm == "max" else l2, curve)
+        best = np.minimum(best, curve)
     return best
 
 
@@ -102,11 +159,21 @@ class SignatureNovelty(ConformalStatisticMixin, OutlierMixin, BaseEstimator):  #
         J. Multivar. Anal. 88(2), 2004) of the compressed healthy rows passed to :meth:`fit`
         (the calibration runs between the grid points), so the distances are measured against
         the healthy correlation; the floor of the scatter is then 1 (the healthy scatter).
+    n_conditions : int
+        The last ``n_conditions`` columns of ``X`` are the operating condition the curves
+        follow (0: condition-free curves, the levels' medians). [-]
+    norm : str
+        ``"max"``: the largest residual of a run's difference to the nearest curve point;
+        ``"l2"``: its length.
 
     Attributes
     ----------
-    curves_ : list of ndarray
-        Nodes of each class's signature curve (compressed residuals, origin first). [-]
+    curves_ : list of tuple of ndarray
+        Each class's signature curve as ``(a, B)``: the node at the standardised condition
+        ``c`` is ``a + c @ B`` (compressed residuals, origin first). [-]
+    cond_mean_, cond_scale_ : ndarray
+        Standardisation of the condition columns (mean, standard deviation). [unit of the
+        condition]
     scale_ : ndarray
         Pooled within-level scatter of the compressed residuals. [-]
     library_ : ndarray
@@ -124,11 +191,24 @@ class SignatureNovelty(ConformalStatisticMixin, OutlierMixin, BaseEstimator):  #
     """
 
     def __init__(
-        self, novelty_rate: float = 0.02, n_splits: int = 5, covariance: str = "diagonal"
+        self,
+        novelty_rate: float = 0.02,
+        n_splits: int = 5,
+        covariance: str = "diagonal",
+        n_conditions: int = 0,
+        norm: str = "max",
     ) -> None:
         self.novelty_rate = novelty_rate
         self.n_splits = n_splits
         self.covariance = covariance
+        self.n_conditions = n_conditions
+        self.norm = norm
+
+    def _split(self, x: FloatArray) -> tuple[FloatArray, FloatArray]:
+        """Residual columns and standardised condition columns of ``x``."""
+        k = int(self.n_conditions)
+        c = (x[:, x.shape[1] - k :] - self.cond_mean_) / self.cond_scale_
+        return x[:, : x.shape[1] - k], c
 
     def fit(
         self,
@@ -142,8 +222,9 @@ class SignatureNovelty(ConformalStatisticMixin, OutlierMixin, BaseEstimator):  #
 
         Parameters
         ----------
-        X : array-like of shape (n_samples, n_features)
-            Residual features (NaN read as the healthy 0). [-]
+        X : array-like of shape (n_samples, n_features + n_conditions)
+            Residual features (NaN read as the healthy 0) [-], then the operating condition
+            (finite) [unit of each condition].
         y : array-like of shape (n_samples,) or None
             Class label of each row (``None``: one class).
         groups : array-like or None
@@ -169,6 +250,21 @@ class SignatureNovelty(ConformalStatisticMixin, OutlierMixin, BaseEstimator):  #
             raise ValueError(f"SignatureNovelty needs at least 3 rows, got n_samples={n}")
         if self.covariance not in ("diagonal", "ledoit_wolf"):
             raise ValueError(f"covariance must be diagonal or ledoit_wolf, got {self.covariance!r}")
+        if self.norm not in NORMS:
+            raise ValueError(f"norm must be one of {', '.join(NORMS)}, got {self.norm!r}")
+        k = self.n_conditions
+        if not (isinstance(k, (int, np.integer)) and 0 <= k < x.shape[1]):
+            raise ValueError(
+                f"n_conditions must be an int in [0, n_features), got {k!r} for "
+                f"{x.shape[1]} feature(s)"
+            )
+        cond_raw = x[:, x.shape[1] - k :]
+        if not np.isfinite(cond_raw).all():
+            raise ValueError("SignatureNovelty: the condition columns must be finite")
+        self.cond_mean_ = cond_raw.mean(axis=0)
+        sd = cond_raw.std(axis=0)
+        self.cond_scale_ = np.where(sd > 0.0, sd, 1.0)
+        x, cond = self._split(x)
         p = x.shape[1]
         self.whitening_ = np.eye(p)
         floor = 1.0 / COMPRESS_SCALE
@@ -192,20 +288,24 @@ class SignatureNovelty(ConformalStatisticMixin, OutlierMixin, BaseEstimator):  #
         else:
             split = KFold(min(max(int(self.n_splits), 2), n), shuffle=True, random_state=0).split(u)
         for train, test in split:
-            curves, scale = _curves(u[train], labels[train], sev[train], floor)
-            scores[test] = _distance(u[test], curves, scale)
+            curves, scale = _curves(u[train], labels[train], sev[train], floor, cond[train])
+            scores[test] = _distance(u[test], curves, scale, cond[test], self.norm)
         self.calibration_scores_ = np.sort(scores)
         self.threshold_ = conformal_threshold(scores, float(self.novelty_rate))
         self.offset_ = -self.threshold_
-        self.curves_, self.scale_ = _curves(u, labels, sev, floor)
+        self.curves_, self.scale_ = _curves(u, labels, sev, floor, cond)
         self.library_ = u
         return self
 
     def novelty_score(self, X: Any) -> FloatArray:
-        """Whitened distance of each run to the nearest signature curve. [-]"""
+        """Whitened distance of each run to the nearest signature curve at its condition. [-]"""
         check_is_fitted(self)
         x = validate_data(self, X, dtype=np.float64, ensure_all_finite="allow-nan", reset=False)
-        return _distance(_compress(x) @ self.whitening_.T, self.curves_, self.scale_)
+        z, cond = self._split(x)
+        if not np.isfinite(cond).all():
+            raise ValueError("SignatureNovelty: the condition columns must be finite")
+        return _distance(_compress(z) @ self.whitening_.T, self.curves_, self.scale_, cond,
+                         self.norm)  # fmt: skip
 
     def ratio(self, X: Any) -> FloatArray:
         """The score (name kept for the Diagnosis's ``novelty.ratio``). [-]"""
@@ -219,7 +319,7 @@ class SignatureNovelty(ConformalStatisticMixin, OutlierMixin, BaseEstimator):  #
         """Whitened distances and indices of the ``k`` nearest library rows of each run."""
         check_is_fitted(self)
         x = validate_data(self, X, dtype=np.float64, ensure_all_finite="allow-nan", reset=False)
-        q = (_compress(x) @ self.whitening_.T) / self.scale_
+        q = (_compress(self._split(x)[0]) @ self.whitening_.T) / self.scale_
         lib = self.library_ / self.scale_
         d = np.linalg.norm(q[:, None, :] - lib[None, :, :], axis=2)
         kk = min(k, lib.shape[0])

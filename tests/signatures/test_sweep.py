@@ -41,6 +41,28 @@ def test_case_count_is_the_product_of_the_design() -> None:
     }
 
 
+def test_mixed_severity_pairs_take_turns_over_the_conditions_and_keep_the_other_cases() -> None:
+    conds = tuple({"temp_k": t} for t in (303.15, 318.15, 333.15, 348.15))
+    kw = {"severities": (0.5, 1.0), "pairs": True, "pair_severities": (0.5,), "seeds": (0,)}
+    base = SweepDesign(conditions=conds, **kw)
+    mix = ((0.25, 0.75), (0.75, 0.25))
+    mixed = SweepDesign(conditions=conds, pair_mixed_severities=mix, **kw)
+    old, new = cases(base, FAULTS), cases(mixed, FAULTS)
+    extra = [c for c in new if c not in old]
+    # one extra case per pair (C(3,2) = 3) and condition (4); every base case is still there
+    assert len(new) == len(old) + 12 and all(c in new for c in old)
+    by_cond = {c.condition_id: {s for _, s in c.faults} for c in extra}
+    # condition i takes entry i % 2: (0.25, 0.75) at c0 and c2, (0.75, 0.25) at c1 and c3
+    firsts = [next(c.faults[0][1] for c in extra if c.condition_id == f"c{i}") for i in range(4)]
+    assert firsts == [0.25, 0.75, 0.25, 0.75]
+    assert all(v == {0.25, 0.75} for v in by_cond.values())
+    assert SweepDesign.from_dict(mixed.to_dict()) == mixed
+    with pytest.raises(ConfigError, match="pair_mixed_severities"):
+        SweepDesign(pairs=True, pair_mixed_severities=((0.5, 1.5),))
+    with pytest.raises(ConfigError, match="needs pairs = true"):
+        SweepDesign(pair_mixed_severities=((0.25, 0.75),))
+
+
 def test_unknown_fault_and_bad_values_are_one_line_errors() -> None:
     with pytest.raises(ConfigError, match="unknown fault 'nope'"):
         cases(SweepDesign(faults=("nope",)), FAULTS)

@@ -18,6 +18,8 @@ A design is a TOML file (or the CLI options that build one)::
     severities = [0.5, 1.0]        # [-]; 0 is the nominal case
     pairs = false                  # also every pair of two different faults
     pair_severities = [1.0]        # [-], both faults of a pair at the same severity
+    pair_mixed_severities = [[0.25, 0.75]]  # [-] further pairs (first, second), one per
+                                   # condition, the entries taking turns over the conditions
     seeds = 3                      # noise seeds 0..2 (or a list of seeds)
     nominal_seeds = 10             # seeds of the healthy cases (default: the same as seeds)
     calibration_healthy = 300      # healthy runs at conditions drawn between the grid's levels
@@ -92,6 +94,7 @@ _SWEEP_KEYS: Final = {
     "severities",
     "pairs",
     "pair_severities",
+    "pair_mixed_severities",
     "seeds",
     "sample_rate_hz",
     "sensors",
@@ -127,6 +130,12 @@ class SweepDesign:
         Also simulate every unordered pair of two different faults.
     pair_severities : tuple of float
         Severities of pairs (both faults at the same value). [-]
+    pair_mixed_severities : tuple of tuple of float
+        Further pairs at unequal severities ``(s_first, s_second)`` (the first fault in the
+        design's order): condition ``i`` of the grid takes entry ``i % len`` for every pair,
+        so each entry covers an even share of the conditions at one case per pair and
+        condition (a held-out pair with one small and one large fault lies between a pair's
+        equal-severity cases and the single faults). [-]
     seeds : tuple of int
         Sensor-noise seeds. [-]
     conditions : tuple of dict
@@ -156,6 +165,7 @@ class SweepDesign:
     severities: tuple[float, ...] = (0.5, 1.0)
     pairs: bool = False
     pair_severities: tuple[float, ...] = (1.0,)
+    pair_mixed_severities: tuple[tuple[float, float], ...] = ()
     seeds: tuple[int, ...] = (0, 1, 2)
     conditions: tuple[dict[str, float], ...] = field(default_factory=lambda: ({},))
     sample_rate_hz: float = 20000.0
@@ -173,6 +183,14 @@ class SweepDesign:
             for s in getattr(self, name):
                 if not (isinstance(s, (int, float)) and 0.0 <= float(s) <= 1.0):
                     raise ConfigError(f"sweep.{name}: {s!r} is not a severity in [0, 1]")
+        for mix in self.pair_mixed_severities:
+            ok = isinstance(mix, (tuple, list)) and len(mix) == 2
+            if not (ok and all(isinstance(s, (int, float)) and 0.0 < float(s) <= 1.0 for s in mix)):
+                raise ConfigError(
+                    f"sweep.pair_mixed_severities: {mix!r} is not a pair of severities in (0, 1]"
+                )
+        if self.pair_mixed_severities and not self.pairs:
+            raise ConfigError("sweep.pair_mixed_severities: needs pairs = true")
         if not self.seeds:
             raise ConfigError("sweep.seeds: at least one seed is required")
         for name in ("seeds", "nominal_seeds"):
@@ -216,7 +234,9 @@ class SweepDesign:
             if isinstance(v, tuple):
                 d[k] = list(v)
         d["scopes"] = {k: [dict(x) for x in v] for k, v in self.scopes.items()}
+        d["pair_mixed_severities"] = [list(m) for m in self.pair_mixed_severities]
         for k in (
+            "pair_mixed_severities",
             "nominal_seeds",
             "scopes",
             "features",
@@ -234,6 +254,9 @@ class SweepDesign:
                   "features"):  # fmt: skip
             if k in kw:
                 kw[k] = tuple(kw[k])
+        kw["pair_mixed_severities"] = tuple(
+            (float(m[0]), float(m[1])) for m in kw.get("pair_mixed_severities", [])
+        )
         kw["conditions"] = tuple(dict(c) for c in kw.get("conditions", [{}]))
         kw["scopes"] = {k: tuple(dict(x) for x in v) for k, v in kw.get("scopes", {}).items()}
         return cls(**kw)
@@ -367,6 +390,12 @@ def load_design(path: str | Path, **overrides: Any) -> SweepDesign:
                 if not isinstance(value, list):
                     raise ConfigError(f"{where(p, 'sweep.' + key)}: a list is required")
                 kw[key] = tuple(value)
+            elif key == "pair_mixed_severities":
+                if not isinstance(value, list) or not all(isinstance(m, list) for m in value):
+                    raise ConfigError(
+                        f"{where(p, 'sweep.' + key)}: a list of [s_first, s_second] is required"
+                    )
+                kw[key] = tuple(tuple(m) for m in value)
             elif key in ("seeds", "nominal_seeds"):
                 kw[key] = seed_list(value, f"{p}: sweep.{key}")
             elif key in ("sample_rate_hz", "rtol"):
@@ -486,6 +515,13 @@ def cases(design: SweepDesign, known_faults: Sequence[str]) -> list[Case]:
                     out.extend(
                         Case(((a, s), (b, s)), c, cid, int(seed), scoped(ci, [a, b]))
                         for s in pair_sev
+                    )
+                mix = design.pair_mixed_severities
+                if mix:  # after the equal-severity pairs: their scopes' rotation is unchanged
+                    s1, s2 = (float(x) for x in mix[ci % len(mix)])
+                    out.extend(
+                        Case(((a, s1), (b, s2)), c, cid, int(seed), scoped(ci, [a, b]))
+                        for a, b in itertools.combinations(ids, 2)
                     )
     out.extend(calibration_cases(design))
     return out

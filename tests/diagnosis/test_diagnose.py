@@ -273,3 +273,20 @@ def test_calibration_runs_set_the_detector_and_nothing_else(tiny, tmp_path: Path
     assert h.detection["statistic"] < 3.0 * h.detection["threshold"]
     assert f.detection["statistic"] > 100.0 * f.detection["threshold"]
     assert f.state == "faulty"
+
+
+def test_pair_prior_weighs_each_pair_class_against_a_single_fault_class() -> None:
+    # the isolation's row weights: a pair class's rows together weigh pair_prior x the mean
+    # row count of a single-fault class, whatever the library's design gave it
+    from pumpfdi.diagnosis.api import DiagnosisOptions
+    from pumpfdi.diagnosis.diagnoser import Diagnoser
+    from pumpfdi.errors import ConfigError
+
+    labels = np.array(["healthy"] * 5 + ["a"] * 8 + ["b"] * 12 + ["a+b"] * 4 + ["a+c"] * 20)
+    w = Diagnoser(pair_prior=0.35)._class_weights(labels)
+    assert np.all(w[labels == "healthy"] == 1.0) and np.all(w[labels == "a"] == 1.0)
+    for pair in ("a+b", "a+c"):  # mean single class: (8 + 12) / 2 = 10 rows
+        assert w[labels == pair].sum() == pytest.approx(0.35 * 10.0)
+    assert np.all(Diagnoser()._class_weights(labels[:25]) == 1.0)  # no pairs: unweighted
+    with pytest.raises(ConfigError, match="pair_prior"):
+        DiagnosisOptions(pair_prior=0.0)

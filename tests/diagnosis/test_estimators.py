@@ -35,6 +35,12 @@ def _expected(est: object) -> dict[str, str]:
             "check_regressors_train": "a severity in [0, 1]: predictions are clipped, the "
             "check's unbounded targets are not severities",
         }
+    if isinstance(est, SignatureNovelty):
+        return {
+            "check_sample_weight_equivalence_on_dense_data": "the weights set the threshold's "
+            "class mix only; a curve node is its level's median or plane, which a doubled row "
+            "moves",
+        }
     return {}
 
 
@@ -333,3 +339,29 @@ def test_novelty_max_norm_sees_one_residual_among_many() -> None:
     assert flagged["l2"] <= flagged["max"] - 0.25
     with pytest.raises(ValueError, match="norm"):
         SignatureNovelty(norm="l1").fit(known, labels)
+
+
+def test_weighted_conformal_threshold_reduces_to_the_plain_one_and_follows_the_weights() -> None:
+    from pumpfdi.diagnosis.detect import conformal_threshold, weighted_conformal_threshold
+
+    rng = np.random.default_rng(23)
+    for n, alpha in ((99, 0.01), (250, 0.02), (1000, 0.05)):
+        s = rng.standard_normal(n)
+        # equal weights: the (n + 1) rank rule exactly
+        assert weighted_conformal_threshold(s, np.full(n, 3.0), alpha) == conformal_threshold(
+            s, alpha
+        )
+    # two classes: a tight one (scores ~ N(0, 1)) with 900 rows and a wide one (N(0, 3)) with
+    # 100; weighing them equally (as by prior), the threshold is the 2 % quantile of the 50/50
+    # mixture, not of the 90/10 row mix
+    tight, wide = rng.standard_normal(900), 3.0 * rng.standard_normal(100)
+    s = np.concatenate([tight, wide])
+    w = np.concatenate([np.full(900, 1.0 / 900), np.full(100, 1.0 / 100)])
+    thr = weighted_conformal_threshold(s, w, 0.02)
+    above = 0.5 * np.mean(tight > thr) + 0.5 * np.mean(wide > thr)
+    assert 0.01 <= above <= 0.025  # the weighted share above is the rate, up to one row's weight
+    assert thr > conformal_threshold(s, 0.02)  # the row mix alone understates the wide class
+    with pytest.raises(ValueError, match="> 0"):
+        weighted_conformal_threshold(s, -w, 0.02)
+    with pytest.raises(ValueError, match="more calibration rows"):
+        weighted_conformal_threshold(np.arange(10.0), np.ones(10), 0.01)

@@ -50,6 +50,13 @@ def add_parser(sub: Any) -> None:
         default=0.02,
         help="rate of calling a known fault 'unknown' [-]",
     )
+    p.add_argument(
+        "--pair-prior",
+        type=float,
+        default=None,
+        help="prior of a fault pair relative to a single fault in the isolation [-] "
+        "(default 0.35, docs/diagnosis.md)",
+    )
     p.set_defaults(handler=run)
 
 
@@ -78,7 +85,15 @@ def load_input(path: str, map_: str | None = None, dbc: str | None = None) -> An
 def _options(args: argparse.Namespace) -> Any:
     from pumpfdi.diagnosis.api import DiagnosisOptions
 
-    return DiagnosisOptions(false_alarm_rate=args.false_alarm_rate, novelty_rate=args.novelty_rate)
+    return DiagnosisOptions(**_option_values(vars(args)))
+
+
+def _option_values(values: dict[str, Any]) -> dict[str, Any]:
+    """The DiagnosisOptions fields given on the command line (or in a --jsonl task)."""
+    out = {"false_alarm_rate": values["false_alarm_rate"], "novelty_rate": values["novelty_rate"]}
+    if values.get("pair_prior") is not None:
+        out["pair_prior"] = values["pair_prior"]
+    return out
 
 
 def diagnose_file(task: dict[str, Any]) -> dict[str, Any]:
@@ -91,9 +106,7 @@ def diagnose_file(task: dict[str, Any]) -> dict[str, Any]:
             run,
             task.get("library"),
             pump=task.get("pump"),
-            options=DiagnosisOptions(
-                false_alarm_rate=task["false_alarm_rate"], novelty_rate=task["novelty_rate"]
-            ),
+            options=DiagnosisOptions(**_option_values(task)),
         )
         return {"input": task["input"], **result.to_dict()}
     except PumpfdiError as exc:  # a failing log is recorded and skipped
@@ -142,6 +155,7 @@ def _run_many(args: argparse.Namespace) -> int:
             "pump": args.pump,
             "false_alarm_rate": args.false_alarm_rate,
             "novelty_rate": args.novelty_rate,
+            "pair_prior": args.pair_prior,
         }
         for p in args.inputs
     ]

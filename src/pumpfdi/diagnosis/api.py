@@ -30,7 +30,7 @@ import pandas as pd
 
 from pumpfdi._version import __version__
 from pumpfdi.diagnosis.classify import HEALTHY, faults_of
-from pumpfdi.diagnosis.diagnoser import MODEL_VERSION, Diagnoser
+from pumpfdi.diagnosis.diagnoser import MODEL_VERSION, PAIR_PRIOR, Diagnoser
 from pumpfdi.diagnosis.features import feature_blocks, measure
 from pumpfdi.diagnosis.result import Candidate, Diagnosis
 from pumpfdi.errors import ConfigError, InputError
@@ -83,6 +83,9 @@ class DiagnosisOptions:
         ``logistic`` or ``hgb``.
     exclude_faults : tuple of str
         Library faults left out (novelty tests).
+    pair_prior : float
+        Prior probability of a fault pair relative to a single fault in the isolation
+        (:data:`pumpfdi.diagnosis.diagnoser.PAIR_PRIOR`), > 0. [-]
     """
 
     false_alarm_rate: float = 0.01
@@ -90,6 +93,7 @@ class DiagnosisOptions:
     coverage: float = 0.9
     classifier: str = "logistic"
     exclude_faults: tuple[str, ...] = ()
+    pair_prior: float = PAIR_PRIOR
 
     def __post_init__(self) -> None:
         for name in ("false_alarm_rate", "novelty_rate", "coverage"):
@@ -98,6 +102,9 @@ class DiagnosisOptions:
                 raise ConfigError(f"{name}: {v!r} must be in (0, 1)")
         if self.classifier not in ("logistic", "hgb"):
             raise ConfigError(f"classifier: {self.classifier!r} is not 'logistic' or 'hgb'")
+        v = self.pair_prior
+        if not (isinstance(v, (int, float)) and math.isfinite(float(v)) and float(v) > 0.0):
+            raise ConfigError(f"pair_prior: {v!r} must be > 0")
 
 
 def library_hash(library: Library) -> str:
@@ -220,6 +227,7 @@ def fitted(library: Library, options: DiagnosisOptions | None = None) -> Diagnos
         coverage=opts.coverage,
         classifier=opts.classifier,
         exclude_faults=tuple(opts.exclude_faults),
+        pair_prior=float(opts.pair_prior),
     ).fit(library.table)
     _FITTED[key] = model
     try:

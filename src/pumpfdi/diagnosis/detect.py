@@ -43,6 +43,62 @@ FloatArray = npt.NDArray[np.float64]
 ROWS_PER_DIM = 5
 
 
+def weighted_conformal_threshold(scores: FloatArray, weights: FloatArray, alpha: float) -> float:
+    """The weighted conformal ``1 - alpha`` threshold of out-of-fold scores.
+
+    The calibration rows stand for the runs to come in proportion to their weights (a class
+    weighed by its prior, not by how many rows the library gave it): the threshold is the
+    smallest score ``s_(k)`` whose weighted share ``sum_{j <= k} w_j / (sum w + w_new)`` reaches
+    ``1 - alpha``, ``w_new`` the mean weight standing for the new run (the weighted split
+    conformal quantile of Tibshirani, Foygel Barber, Candes and Ramdas, "Conformal prediction
+    under covariate shift", NeurIPS 2019, with the new run's weight at its expectation). Equal
+    weights give :func:`conformal_threshold`.
+
+    Parameters
+    ----------
+    scores : ndarray
+        Out-of-fold statistics of the calibration rows. [-]
+    weights : ndarray
+        Positive weight of each row. [-]
+    alpha : float
+        Rate of a run like the rows scoring above the threshold, in (0, 1). [-]
+
+    Returns
+    -------
+    float
+        The threshold. [-]
+
+    Raises
+    ------
+    ValueError
+        Weights that are not positive and finite, or too little weight below the largest
+        score for this rate.
+
+    Examples
+    --------
+    >>> weighted_conformal_threshold(np.arange(1.0, 100.0), np.ones(99), 0.01)
+    99.0
+    >>> weighted_conformal_threshold(np.array([1.0, 2.0, 3.0]), np.array([1.0, 1.0, 98.0]), 0.5)
+    3.0
+    """
+    s = np.asarray(scores, dtype=np.float64)
+    w = np.asarray(weights, dtype=np.float64)
+    if w.shape != s.shape or not (np.isfinite(w).all() and (w > 0.0).all()):
+        raise ValueError(
+            "sample weights must be finite, one per score and > 0 (a zero or negative weight: "
+            "leave the row out instead)"
+        )
+    order = np.argsort(s, kind="stable")
+    cum = np.cumsum(w[order]) / (w.sum() + w.mean())
+    k = int(np.searchsorted(cum, 1.0 - alpha - 1e-12))
+    if k >= s.size:
+        raise ValueError(
+            f"a rate of {alpha:g} needs more calibration rows: {s.size} rows reach a weighted "
+            f"share of {float(cum[-1]):.4f} < {1.0 - alpha:g}"
+        )
+    return float(s[order][k])
+
+
 def conformal_threshold(scores: FloatArray, alpha: float) -> float:
     """The conformal ``1 - alpha`` threshold of out-of-fold healthy scores.
 

@@ -71,7 +71,7 @@ from pumpfdi.errors import InputError
 FloatArray = npt.NDArray[np.float64]
 
 #: Version of the diagnosis models (enters the provenance and the fit cache key).
-MODEL_VERSION: Final = "1.6.0"  # novelty: curves at the run's condition, largest residual
+MODEL_VERSION: Final = "1.7.0"  # isolation: a pair prior; novelty: conditional, largest residual
 #: Condition columns, in order, when present and varying in the library's healthy rows.
 CONDITION_COLUMNS: Final = ("temp_mean_k", "cond_charge_pa", "speed_mean_rad_s")
 #: Indicator columns that describe the test, not the pump's health.
@@ -135,6 +135,16 @@ NOVELTY_COVARIANCE: Final = "diagonal"
 #: campaign 20261225 (benchmarks/RESULTS.md, "Novelty 1.6.0"): unknown at severity >= 0.25
 #: 79.6 % (l2, condition-free curves) -> 87 % (l2, conditional) -> 94 % (max, conditional).
 NOVELTY_NORM: Final = "max"
+#: Prior probability of each fault pair relative to each single fault in the isolation
+#: classifier (the rows of a class are weighted so that the library's design - how many rows a
+#: pair has - does not set it). Assumed 0.35: two independent faults are rarer than one (for
+#: faults present with probability p each the odds are about p, which favours singles
+#: further), while a pre-flight check must still name a pair it sees clearly. Measured on the
+#: dev campaign 20261225 with the library's pairs at 0.5/0.5, 0.25/0.75 and 0.75/0.25
+#: (benchmarks/RESULTS.md, "Pairs at unequal severities"): single faults >= 0.25 isolated /
+#: pairs named 100 / 40 % at 0.25, 100 / 52.5 % at 0.35, 100 / 62.5 % at 0.4, 95.8 / 70 % at
+#: 0.5 (the library's own share), 100 / 5 % at 0.125. [-]
+PAIR_PRIOR: Final = 0.35
 #: Whether a single fault's severity is the maximiser of its GLR along its signature curve
 #: (:class:`.glr.CurveSeverity`) instead of the Gaussian process of
 #: :class:`.severity.SeverityRegressor`. Off: measured on the dev campaigns 20261217/18/19
@@ -374,6 +384,9 @@ class Diagnoser:
         Faults whose rows (alone or in pairs) are left out of the fit (novelty tests).
     n_splits : int
         Folds of every out-of-condition estimate. [-]
+    pair_prior : float
+        Prior probability of a fault pair relative to a single fault in the isolation
+        (:data:`PAIR_PRIOR`). [-]
     """
 
     false_alarm_rate: float = 0.01
@@ -383,6 +396,7 @@ class Diagnoser:
     classifier: str = "logistic"
     exclude_faults: tuple[str, ...] = ()
     n_splits: int = 5
+    pair_prior: float = PAIR_PRIOR
     # fitted state
     conditions_: list[str] = field(default_factory=list)
     candidates_: list[str] = field(default_factory=list)
@@ -600,7 +614,10 @@ class Diagnoser:
         _, counts = np.unique(labels, return_counts=True)
         folds = int(min(self.n_splits, max(2, counts.min())))
         trainable = np.isin(labels, np.unique(labels)[counts >= folds])
-        clf = make_fault_classifier(self.classifier, cv=folds).fit(z[trainable], labels[trainable])
+        weight = self._class_weights(labels)
+        clf = make_fault_classifier(self.classifier, cv=folds).fit(
+            z[trainable], labels[trainable], classifier__sample_weight=weight[trainable]
+        )
         confusion, fault_groups, p_not_healthy, det_clf = self._confusion(z, labels, groups)
         cal_d2 = np.sort(detector.oof_scores_)
         cal_c = np.sort(p_not_healthy[healthy])
@@ -670,6 +687,7 @@ class Diagnoser:
             ).fit(
                 np.hstack([z, self._conditions(t)])[faulty], labels[faulty],
                 groups=groups[faulty], severity=sev1[faulty],
+                sample_weight=self._class_weights(labels)[faulty],
                 healthy=(None if self.z_calibration_ is None
                          else np.nan_to_num(self.z_calibration_[:, idx], nan=0.0)),
             )  # fmt: skip
@@ -686,6 +704,21 @@ class Diagnoser:
         out: FloatArray = np.where(sd > 0.0, sd, 1.0)
         return out
 
+    def _class_weights(self, labels: npt.NDArray[np.str_]) -> FloatArray:
+        """Row weights of the isolation fit: 1 for healthy and single-fault rows; a pair's rows
+        together weigh ``pair_prior`` times a single fault's mean row count."""
+        pair = np.array([len(faults_of(lb)) == 2 for lb in labels], dtype=bool)
+        single = ~pair & (labels != HEALTHY)
+        w = np.ones(len(labels))
+        if not pair.any() or not single.any():
+            return w
+        _, n_single = np.unique(labels[single], return_counts=True)
+        names, n_pair = np.unique(labels[pair], return_counts=True)
+        per = dict(zip(names.tolist(), (self.pair_prior * n_single.mean() / n_pair).tolist(),
+                       strict=True))  # fmt: skip
+        w[pair] = [per[lb] for lb in labels[pair].tolist()]
+        return w
+
     def _confusion(
         self, z: FloatArray, labels: npt.NDArray[np.str_], groups: npt.NDArray[Any]
     ) -> tuple[pd.DataFrame, list[list[str]], FloatArray, Any]:
@@ -701,7 +734,8 @@ class Diagnoser:
 
         from pumpfdi.diagnosis.residuals import MIN_CONDITIONS
 
-        fitted = clone(pipe).fit(z, labels)
+        fit_params = {"classifier__sample_weight": self._class_weights(labels)}
+        fitted = clone(pipe).fit(z, labels, **fit_params)
         classes_fit = list(fitted.classes_)
         _, counts = np.unique(labels, return_counts=True)
         k = min(self.n_splits, len(np.unique(groups)))
@@ -712,12 +746,14 @@ class Diagnoser:
             if k >= MIN_CONDITIONS:
                 cv: Any = GroupKFold(k)
                 proba = cross_val_predict(
-                    pipe, z, labels, groups=groups, cv=cv, method="predict_proba"
-                )
+                    pipe, z, labels, groups=groups, cv=cv, method="predict_proba",
+                    params=fit_params,
+                )  # fmt: skip
             elif counts.min() >= 2:  # too few conditions to leave out: stratified folds
                 cv = StratifiedKFold(int(min(self.n_splits, counts.min())), shuffle=True,
                                      random_state=0)  # fmt: skip
-                proba = cross_val_predict(pipe, z, labels, cv=cv, method="predict_proba")
+                proba = cross_val_predict(pipe, z, labels, cv=cv, method="predict_proba",
+                                          params=fit_params)  # fmt: skip
             else:
                 proba = fitted.predict_proba(z)
         pred = np.asarray(classes_fit)[np.argmax(proba, axis=1)]

@@ -16,10 +16,9 @@ scales with the viscosity (``003_d91e7a90c08e2f43.txt`` eq. 3), a compliance fau
 the line pressure. Each node is therefore the least-squares plane ``a + B c`` of the level's
 rows over the standardised condition ``c`` (the median, ``B = 0``, where a level has fewer than
 :data:`MIN_CONDITIONAL_ROWS` rows or one condition), and a run is compared with the curve at its
-own condition. Measured on campaign 20261225 (benchmarks/RESULTS.md, "Novelty 1.6.0"): the
-out-of-condition scatter of the library's rows about their own curve falls, so the threshold
-falls, and the faults whose signature is small against that scatter (pre-charge loss,
-aeration) are seen.
+own condition. Measured on campaign 20261225 (benchmarks/RESULTS.md, "Novelty 1.6.0"): a
+left-out pre-charge loss flagged in 8 of 20 runs against 4 (the length score), 15 against 2
+(the largest residual), aeration 14 against 7-8.
 
 The score of a run is its whitened residual to the nearest point of the nearest curve (the
 last segment extended by half its length, for severities a little beyond the library's), each
@@ -51,7 +50,11 @@ from sklearn.base import BaseEstimator, OutlierMixin
 from sklearn.utils.validation import check_is_fitted, validate_data
 
 from pumpfdi.diagnosis.classify import COMPRESS_SCALE
-from pumpfdi.diagnosis.detect import ConformalStatisticMixin, conformal_threshold
+from pumpfdi.diagnosis.detect import (
+    ConformalStatisticMixin,
+    conformal_threshold,
+    weighted_conformal_threshold,
+)
 
 FloatArray = npt.NDArray[np.float64]
 #: Extension of a curve's last segment beyond its largest severity (fraction of its length).
@@ -217,6 +220,7 @@ class SignatureNovelty(ConformalStatisticMixin, OutlierMixin, BaseEstimator):  #
         groups: Any = None,
         severity: Any = None,
         healthy: Any = None,
+        sample_weight: Any = None,
     ) -> SignatureNovelty:
         """Fit on the residual features of the library's faulty rows.
 
@@ -234,6 +238,10 @@ class SignatureNovelty(ConformalStatisticMixin, OutlierMixin, BaseEstimator):  #
         healthy : array-like or None
             Healthy residual rows for the whitening (``covariance="ledoit_wolf"``; ``None``:
             no whitening). [-]
+        sample_weight : array-like or None
+            Weight of each row in the threshold (the weighted conformal quantile,
+            :func:`.detect.weighted_conformal_threshold`: a class stands for the runs to come
+            by its prior, not by its number of rows); ``None``: equal weights. [-]
 
         Returns
         -------
@@ -291,7 +299,12 @@ class SignatureNovelty(ConformalStatisticMixin, OutlierMixin, BaseEstimator):  #
             curves, scale = _curves(u[train], labels[train], sev[train], floor, cond[train])
             scores[test] = _distance(u[test], curves, scale, cond[test], self.norm)
         self.calibration_scores_ = np.sort(scores)
-        self.threshold_ = conformal_threshold(scores, float(self.novelty_rate))
+        if sample_weight is None:
+            self.threshold_ = conformal_threshold(scores, float(self.novelty_rate))
+        else:
+            self.threshold_ = weighted_conformal_threshold(
+                scores, np.asarray(sample_weight, dtype=np.float64), float(self.novelty_rate)
+            )
         self.offset_ = -self.threshold_
         self.curves_, self.scale_ = _curves(u, labels, sev, floor, cond)
         self.library_ = u

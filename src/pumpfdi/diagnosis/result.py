@@ -205,7 +205,8 @@ def summary_text(d: dict[str, Any], source: str) -> str:
     )
     if d["state"] != "healthy" and nov.get("ratio") is not None:
         lines.append(
-            f"  novelty: distance ratio {nov['ratio']:.2f} vs threshold {nov['threshold']:.2f}"
+            f"  novelty: largest residual off the nearest signature {nov['ratio']:.2f} vs "
+            f"threshold {nov['threshold']:.2f}"
             + (" -> unlike every library fault" if d["state"] == "unknown" else "")
         )
     for c in d["candidates"]:

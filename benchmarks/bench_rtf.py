@@ -17,12 +17,15 @@ same run):
 Usage::
 
     nice -n 10 .venv/bin/python benchmarks/bench_rtf.py --seconds 0.5 [--before /tmp/before/src]
-        [--rounds 3] [--no-scipy]
+        [--rounds 3] [--no-scipy] [--set NAME=VALUE ...]
 
 With ``--before`` and ``--rounds k`` the two trees are run alternately ``k`` times (after,
 before, after, before, ...) and the per-round ratios, their median and the ratio of the best
 CPU times are printed: on a shared machine one pair of child processes resolves the ratio to
-about +-10 % only.
+about +-10 % only. ``--set NAME=VALUE`` (repeatable) sets a ``SolverSettings`` field of the
+``after`` runs only (the ``before`` tree keeps its defaults), e.g. ``--set
+chamber_difference_factor=30 --set step_controller=predictive``. The right-hand-side calls
+per run are printed too: unlike the CPU time they do not depend on the machine's load.
 """
 
 from __future__ import annotations
@@ -42,13 +45,16 @@ import json, math, sys, time
 import pumpfdi
 seconds = float(sys.argv[1])
 kw = dict(speed_rad_s=10366 * math.pi / 30, p_a_pa=153e5, p_b_pa=50e5)
+if len(sys.argv) > 2 and sys.argv[2] != "{}":
+    from pumpfdi.prototype.simulate import SolverSettings
+    kw["solver"] = SolverSettings(**json.loads(sys.argv[2]))
 pumpfdi.simulate("eha-mbd7", "constant", duration_s=0.002, **kw)  # warm (compile if needed)
 c0 = time.process_time()
 run = pumpfdi.simulate("eha-mbd7", "constant", duration_s=seconds, **kw)
 cpu = time.process_time() - c0
 st = run.meta["solver_stats"]
 print(json.dumps({"rtf_cpu": seconds / cpu, "cpu_s": cpu, "steps": st["steps"],
-                  "rejected": st["rejected"]}))
+                  "rejected": st["rejected"], "rhs_calls": st["rhs_calls"]}))
 """
 
 
@@ -68,23 +74,36 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--rounds", type=int, default=1, help="alternate after/before k times")
     ap.add_argument("--no-scipy", dest="scipy", action="store_false",
                     help="skip the SciPy path and the CLI start-up")  # fmt: skip
+    ap.add_argument("--set", action="append", default=[], metavar="NAME=VALUE",
+                    help="a SolverSettings field of the `after` runs")  # fmt: skip
     args = ap.parse_args(argv)
+    settings: dict[str, float | str] = {}
+    for item in args.set:
+        key, _, value = item.partition("=")
+        try:
+            settings[key] = float(value)
+        except ValueError:
+            settings[key] = value
+    if settings:
+        print(f"after: SolverSettings({settings})", flush=True)
     sys.path.insert(0, str(ROOT / "benchmarks"))
     from bench_simulate import _NUMPY_PATH
 
     ratios: list[float] = []
     best = {"after": 0.0, "before": 0.0}
     for k in range(max(1, args.rounds)):
-        after = _child(CASE, [str(args.seconds)], ROOT / "src")
+        after = _child(CASE, [str(args.seconds), json.dumps(settings)], ROOT / "src")
         best["after"] = max(best["after"], after["rtf_cpu"])
         print(f"[{k + 1}] after : RTF {after['rtf_cpu']:.3f} (CPU {after['cpu_s']:.2f} s, "
-              f"{after['steps']} steps, {after['rejected']} rejected)", flush=True)  # fmt: skip
+              f"{after['steps']} steps, {after['rejected']} rejected, {after['rhs_calls']} RHS)",
+              flush=True)  # fmt: skip
         if args.before:
             before = _child(CASE, [str(args.seconds)], args.before)
             best["before"] = max(best["before"], before["rtf_cpu"])
             ratios.append(after["rtf_cpu"] / before["rtf_cpu"])
             print(f"[{k + 1}] before: RTF {before['rtf_cpu']:.3f} (CPU {before['cpu_s']:.2f} s, "
-                  f"{before['steps']} steps, {before['rejected']} rejected); after/before "
+                  f"{before['steps']} steps, {before['rejected']} rejected, "
+                  f"{before.get('rhs_calls', '?')} RHS); after/before "
                   f"{ratios[-1]:.2f}", flush=True)  # fmt: skip
     if len(ratios) > 1:
         each = ", ".join(f"{r:.2f}" for r in ratios)

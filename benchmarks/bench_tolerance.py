@@ -90,6 +90,14 @@ def cases() -> list[Case]:
     return out
 
 
+def _number(value: str) -> float | str:
+    """``value`` as a float where it is one, else the string (e.g. ``step_controller``)."""
+    try:
+        return float(value)
+    except ValueError:
+        return value
+
+
 def main(argv: list[str] | None = None) -> int:
     """Run the sweep and print one line per case."""
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
@@ -102,7 +110,7 @@ def main(argv: list[str] | None = None) -> int:
     kw: dict[str, object] = {}
     for item in args.set:
         key, _, value = item.partition("=")
-        kw[key] = value.lower() == "true" if value.lower() in ("true", "false") else float(value)
+        kw[key] = value.lower() == "true" if value.lower() in ("true", "false") else _number(value)
     if args.pressure_scale_pa:
         kw["pressure_scale_pa"] = args.pressure_scale_pa
     if args.rtol:

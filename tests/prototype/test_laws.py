@@ -96,3 +96,48 @@ def test_jacobian_matches_finite_differences(pump, load, drive, p_b):
             if err > 1e-3:
                 bad.append(f"d {names[i]} / d {names[j]}: {jac[i, j]:.6g} vs fd {fd[i, j]:.6g}")
     assert not bad, "\n".join(bad)
+
+
+def test_angle_column_at_a_land_layout_kink_is_the_one_ahead_of_the_rotation(pump):
+    # The integrator ends steps on the slot/land kinks and starts the next step 1e-9 rad past
+    # one (integrate._to_next_kink), with the Jacobian evaluated there. At the kink where a
+    # port's trailing edge leaves the groove start of slot B (s - g + w/2, a kink of the
+    # valve-plate land layout only), the right-hand side's angle slope ahead of the rotation
+    # differs from the one behind it by five orders of magnitude in the chamber at the kink
+    # (a bridge of the layout vanishes there). The Jacobian must carry the slope of the piece
+    # the step travels: a central difference gave their mean (1.5e16 against -1.6e13 1/s
+    # for that chamber, wrong sign; measured, benchmarks/RESULTS.md "Branch rtf3").
+    # Reference: a forward difference of the right-hand side, 1e-7 rad (the layout is
+    # piecewise linear, the other terms smooth: truncation ~1e-6 relative); tolerance 3e-3,
+    # the density-ratio approximation of the Jacobian (test above: below 1e-3 of a row).
+    m = build_arrays(pump)
+    g = pump.geometry
+    n = m.n_pistons
+    ns = L.n_states(n)
+    pt = np.array([0.0])
+    pv = np.zeros((1, len(L.PROFILE_COLUMNS)))
+    pv[0, [L.C_SPEED, L.C_PA, L.C_PB, L.C_TEMP, L.C_ORIF]] = [900.0, 153e5, 50e5, 313.15, 1.5e-6]
+    cm = m.compiled(pt, pv, L.LOAD_PORTS, L.DRIVE_SPEED)
+    i_pa, i_pb, i_pc, i_acc, i_xb, i_vb, _, _ = L.offsets(n)
+    y = np.zeros(ns)
+    y[L.TH] = g.slot_b_start_rad - g.groove_angle_rad + 0.5 * g.port_width_rad + 1e-9
+    y[L.OM] = 900.0
+    y[L.P0 : L.P0 + n] = 100e5 + 30e5 * np.random.default_rng(1).standard_normal(n)
+    y[[i_pa, i_pb, i_pc, i_acc]] = [153e5, 50e5, 50.2e5, 50e5]
+    y[[i_xb, i_vb]] = [0.1e-6, 1e-4]
+    f0, jac, out = np.zeros(ns), np.zeros((ns, ns)), np.zeros(L.N_OUT)
+    evaluate(0.0, y, cm, f0, jac, out, True)
+
+    def rhs_at(theta: float) -> np.ndarray:
+        yy = y.copy()
+        yy[L.TH] = theta
+        f = np.zeros(ns)
+        evaluate(0.0, yy, cm, f, np.zeros((ns, ns)), out, False)
+        return f
+
+    d = 1e-7
+    ahead = (rhs_at(y[L.TH] + d) - f0) / d
+    behind = (f0 - rhs_at(y[L.TH] - d)) / d
+    # the kink is real: chamber 0's slopes on the two sides differ by > 1e4
+    assert abs(behind[L.P0]) > 1e4 * abs(ahead[L.P0])
+    np.testing.assert_allclose(jac[:, L.TH], ahead, rtol=3e-3, atol=1e-9 * np.abs(ahead).max())

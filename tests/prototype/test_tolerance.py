@@ -50,6 +50,21 @@ CASES = [
         )
         for pump in ("swash-10", "swash-9-71cc")
     ),
+    # the chamber-difference scale taken at the larger of the step's two distances to the
+    # nearer port let swash-10's 30 MPa pre-compression overshoot off: q_a_ripple 0.16824 vs
+    # 0.16431 (1.19 of allowed; 1e-6, 1e-7 and 1e-8 all give 0.16431, the reference is
+    # converged); the end state's distance gives 0.16337 (benchmarks/RESULTS.md "Branch rtf4")
+    Case(
+        "swash-10 30 MPa",
+        pump="swash-10",
+        profile="constant",
+        kwargs=(
+            ("speed_rad_s", 1500 * RPM),
+            ("p_a_pa", 300e5),
+            ("p_b_pa", 2e5),
+            ("duration_s", 0.5),
+        ),
+    ),
 ]
 
 

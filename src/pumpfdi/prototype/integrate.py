@@ -102,8 +102,8 @@ class Stepper(NamedTuple):
         Int, shape ``(n_states, 2)``: two reference states per state (a chamber's two ports;
         unused where ``diff_rtol`` is 0). [-]
     diff_rtol : ndarray
-        Relative tolerance on each state's distance to the nearer of its references, applied
-        where the state is not stiff over the step (:func:`integrate`). [-]
+        Relative tolerance on each state's distance to the nearer of its references at the
+        step's end, applied where the state is not stiff over the step (:func:`integrate`). [-]
     """
 
     rtol: np.ndarray
@@ -485,13 +485,18 @@ def integrate(
                     # half the references' own difference (a diverging state must not loosen
                     # its own tolerance), weighted by 1 / (1 + |J_ii| h): it acts only where the
                     # state is not stiff over the step (a chamber crossing the dead zone; for a
-                    # chamber open to a slot the looser scale let the step go unstable, measured)
+                    # chamber open to a slot the looser scale let the step go unstable, measured).
+                    # The distance of the step's END state, whose error ``ei`` is: a sealed
+                    # chamber carries its error undamped to the port it meets, so a step
+                    # approaching a port must be held to the distance it arrives at, not the
+                    # larger one it left (the larger of the two let swash-10's pre-compression
+                    # overshoot at 30 MPa off by 2.4 % in q_a_ripple; benchmarks/RESULTS.md,
+                    # "Branch rtf4")
                     r0 = diff_ref[i, 0]
                     r1 = diff_ref[i, 1]
-                    d0 = min(abs(y[i] - y[r0]), abs(y[i] - y[r1]), 0.5 * abs(y[r0] - y[r1]))
                     d1 = min(abs(yn - ynew[r0]), abs(yn - ynew[r1]),
                              0.5 * abs(ynew[r0] - ynew[r1]))  # fmt: skip
-                    sc += diff_rtol[i] * max(d0, d1) / (1.0 + snow[i] * hh)
+                    sc += diff_rtol[i] * d1 / (1.0 + snow[i] * hh)
                 ri = (ei / sc) ** 2
                 err += ri
                 if ri > emax:

@@ -183,6 +183,7 @@ def _dep(jac: np.ndarray, u: int, d: int, col: int, dq: float, ru: float, rd: fl
 @njit(cache=True)
 def _plate_lands(
     th: float,
+    om: float,
     y: np.ndarray,
     prm: np.ndarray,
     n: int,
@@ -211,14 +212,22 @@ def _plate_lands(
     """Book the valve-plate land flows (``physics.plate.plate_land_layout``): radial leakage of
     every region of the kidney ring to the case over its arc, circumferential flow across
     every bridge. ``land = h^3 / (12 mu)``. Returns the changes of the port-A outflow, the
-    port-B inflow and the case inflow (booked flows). [m3/s]"""
+    port-B inflow and the case inflow (booked flows). [m3/s]
+
+    The angle derivatives of the arcs and bridge lengths (Jacobian column of the shaft angle)
+    are one-sided, in the direction of rotation ``sign(om)``: the layout is piecewise linear in
+    the angle, so the difference is exact on the piece the step is about to travel, while a
+    central difference at a step that starts on a kink (the integrator ends steps on them)
+    averaged the slopes of both pieces, or dropped the bridge terms where the number of
+    bridges changes there (benchmarks/RESULTS.md, "Branch rtf3": 16 % fewer step attempts
+    with the chamber-difference tolerance)."""
     nb_max = n + 2
     # one float and one integer work array, sliced (an allocation per array and call was
     # about a tenth of the integration time, benchmarks/RESULTS.md); the bridge-length and
     # left-region arrays carry the layout's scratch in their tails (physics.plate)
     nfb = nb_max + 2 * n
     nib = nb_max + n
-    fw = np.empty(3 * (n + nfb))
+    fw = np.empty(2 * (n + nfb))
     iw = np.empty(2 * (nib + nb_max), dtype=np.int64)
     arc = fw[:n]
     bw = fw[n : n + nfb]
@@ -226,24 +235,21 @@ def _plate_lands(
     br = iw[nib : nib + nb_max]
     args = (prm[L.SA0], prm[L.SA1], prm[L.SB0], prm[L.SB1], prm[L.GROOVE_ANG], prm[L.PORT_W])
     arc_a, arc_b, m = plate_land_layout(th, n, *args, arc, bl, br, bw)
-    d = 1e-7  # rad: the layout is piecewise linear in the angle (kinks are step ends)
+    # rad, signed: the layout is piecewise linear in the angle (kinks are step ends), so a
+    # one-sided difference ahead of the rotation is exact on the piece the step travels
+    d = 1e-7 if om >= 0.0 else -1e-7
     if wj:
         o = n + nfb
         arc_p = fw[o : o + n]
-        arc_m = fw[o + n : o + 2 * n]
-        bwp = fw[o + 2 * n : o + 2 * n + nfb]
-        bwm = fw[o + 2 * n + nfb :]
+        bwp = fw[o + n :]
         blp = iw[nib + nb_max : 2 * nib + nb_max]
         brp = iw[2 * nib + nb_max :]
         ap_, bp_, mp = plate_land_layout(th + d, n, *args, arc_p, blp, brp, bwp)
-        am_, bm_, mm = plate_land_layout(th - d, n, *args, arc_m, blp, brp, bwm)
-        same = mp == m and mm == m
+        same = mp == m
     else:
         arc_p = arc
-        arc_m = arc
-        ap_ = bp_ = am_ = bm_ = 0.0
+        ap_ = bp_ = 0.0
         bwp = bw
-        bwm = bw
         same = False
     g_rad = prm[L.SF_RAD] * land  # radial conductance per radian of arc
     dgh = 3.0 * g_rad / h * dh  # its derivative w.r.t. the barrel lift
@@ -258,13 +264,13 @@ def _plate_lands(
             dy, jac, wj, r, i_pc, q, g_rad * arc[k], i_xb, dgh * arc[k] * dp, rr[k], r_c, ss[k], s_c
         )
         if wj:
-            _dep(jac, r, i_pc, L.TH, g_rad * (arc_p[k] - arc_m[k]) / (2 * d) * dp, rr[k], r_c)
+            _dep(jac, r, i_pc, L.TH, g_rad * (arc_p[k] - arc[k]) / d * dp, rr[k], r_c)
         q_l += qb
     for side in range(2):
         if side == 0:
-            node, p, arc_s, rs, sn, dads = na, pa, arc_a, r_a, s_a, (ap_ - am_) / (2 * d)
+            node, p, arc_s, rs, sn, dads = na, pa, arc_a, r_a, s_a, (ap_ - arc_a) / d
         else:
-            node, p, arc_s, rs, sn, dads = nb, pb, arc_b, r_b, s_b, (bp_ - bm_) / (2 * d)
+            node, p, arc_s, rs, sn, dads = nb, pb, arc_b, r_b, s_b, (bp_ - arc_b) / d
         dp = p - pc
         q = g_rad * arc_s * dp
         qb = _flow(
@@ -299,7 +305,7 @@ def _plate_lands(
         dp = pl - pr
         qb = _flow(dy, jac, wj, ul, ur, g * dp, g, i_xb, 3.0 * g * dp / h * dh, rl, rrt, sl, srt)
         if wj and same:
-            dlen = (bwp[j] - bwm[j]) / (2 * d)
+            dlen = (bwp[j] - bw[j]) / d
             _dep(jac, ul, ur, L.TH, -g * inv * dlen * dp, rl, rrt)
         if left == NODE_A:
             q_a -= qb
@@ -434,7 +440,7 @@ def evaluate(
     # valve-plate lands (sub-models 3 and 5): the kidney ring partitioned into slot regions,
     # the chamber ports' parts outside the slots and the bridges between them (physics.plate,
     # every arc once)
-    dqa, dqb, dql = _plate_lands(th, y, prm, n, pa, pb, pc, na, nb, i_pc, i_xb, land, h, dh,
+    dqa, dqb, dql = _plate_lands(th, om, y, prm, n, pa, pb, pc, na, nb, i_pc, i_xb, land, h, dh,
                                  rr, r_a, r_b, r_c, ss, s_a, s_b, s_c, dy, jac, wj)  # fmt: skip
     q_a += dqa
     q_b += dqb

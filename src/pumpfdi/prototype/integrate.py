@@ -22,6 +22,9 @@ References
    doi: 10.1007/s10543-005-0035-y.
 .. [2] E. Hairer and G. Wanner, *Solving Ordinary Differential Equations II*, 2nd ed.,
    Springer, 1996, sec. IV.7 (transformed Rosenbrock formulation), doi: 10.1007/978-3-642-05221-7.
+.. [3] E. Hairer, S. P. Norsett and G. Wanner, *Solving Ordinary Differential Equations I*, 2nd
+   ed., Springer, 1993, sec. II.4 (automatic step size control: ``facmax = 1`` right after a
+   rejected step), doi: 10.1007/978-3-540-78862-1.
 """
 
 from __future__ import annotations
@@ -429,6 +432,7 @@ def integrate(
             hh = t1 - t
             limited = True
         accepted = False
+        retried = False  # a rejected attempt of this step before
         while not accepted:
             last = t + hh >= t1
             if hh < 1e-14 and not last:
@@ -515,10 +519,18 @@ def integrate(
                 t = t1 if last else t + hh
                 y[:] = ynew
                 stats[0] += 1
+                if retried:
+                    # no growth right after a rejection ([3] sec. II.4, after Shampine & Watts
+                    # 1979): the error grows along the sealed dead-zone stretch, so the
+                    # controller's proposal after an accepted step was rejected every second
+                    # time; 32 % fewer rejections on the RTF case (benchmarks/RESULTS.md, "Branch
+                    # rtf4")
+                    fac = min(fac, 1.0)
                 if not (limited and fac >= 1.0):
                     h = hh * min(4.0, max(0.2, fac))
             else:
                 stats[1] += 1
+                retried = True
                 hh = hh * min(0.9, max(0.1, fac))
         evaluate(t, y, model, f0, jac, dummy, True)
         stats[2] += 1

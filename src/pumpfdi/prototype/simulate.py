@@ -94,7 +94,8 @@ class SolverSettings:
 
     A chamber's flows are set by its pressure difference to the port it is connected to, so
     its error scale also grows with that difference: by ``chamber_difference_factor x rtol``
-    times its distance to the nearer port pressure (at most half the port difference), where
+    times its distance to the nearer port pressure at the end of the step (at most half the
+    port difference; the end state is the one the error estimate is of), where
     the chamber is not stiff over the step (the weight ``1 / (1 + |J_ii| h)``): a chamber
     crossing the dead zone between the kidneys, going 100 bar in a few degrees, is then held
     to the flow accuracy its 10-100 bar difference needs rather than to 100 Pa, which set

@@ -53,7 +53,7 @@ CASES = [
     # the chamber-difference scale taken at the larger of the step's two distances to the
     # nearer port let swash-10's 30 MPa pre-compression overshoot off: q_a_ripple 0.16824 vs
     # 0.16431 (1.19 of allowed; 1e-6, 1e-7 and 1e-8 all give 0.16431, the reference is
-    # converged); the end state's distance gives 0.16337 (benchmarks/RESULTS.md "Branch rtf4")
+    # converged); the end state's distance gives 0.16315 (benchmarks/RESULTS.md "Branch rtf4")
     Case(
         "swash-10 30 MPa",
         pump="swash-10",

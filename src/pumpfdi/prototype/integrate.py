@@ -523,7 +523,7 @@ def integrate(
                     # no growth right after a rejection ([3] sec. II.4, after Shampine & Watts
                     # 1979): the error grows along the sealed dead-zone stretch, so the
                     # controller's proposal after an accepted step was rejected every second
-                    # time; 32 % fewer rejections on the RTF case (benchmarks/RESULTS.md, "Branch
+                    # time; 37 % fewer rejections on the RTF case (benchmarks/RESULTS.md, "Branch
                     # rtf4")
                     fac = min(fac, 1.0)
                 if not (limited and fac >= 1.0):

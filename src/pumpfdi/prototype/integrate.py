@@ -22,6 +22,9 @@ References
    doi: 10.1007/s10543-005-0035-y.
 .. [2] E. Hairer and G. Wanner, *Solving Ordinary Differential Equations II*, 2nd ed.,
    Springer, 1996, sec. IV.7 (transformed Rosenbrock formulation), doi: 10.1007/978-3-642-05221-7.
+.. [3] E. Hairer, S. P. Norsett and G. Wanner, *Solving Ordinary Differential Equations I*, 2nd
+   ed., Springer, 1993, sec. II.4 (automatic step size control: ``facmax = 1`` right after a
+   rejected step), doi: 10.1007/978-3-540-78862-1.
 """
 
 from __future__ import annotations
@@ -102,8 +105,8 @@ class Stepper(NamedTuple):
         Int, shape ``(n_states, 2)``: two reference states per state (a chamber's two ports;
         unused where ``diff_rtol`` is 0). [-]
     diff_rtol : ndarray
-        Relative tolerance on each state's distance to the nearer of its references, applied
-        where the state is not stiff over the step (:func:`integrate`). [-]
+        Relative tolerance on each state's distance to the nearer of its references at the
+        step's end, applied where the state is not stiff over the step (:func:`integrate`). [-]
     """
 
     rtol: np.ndarray
@@ -429,6 +432,7 @@ def integrate(
             hh = t1 - t
             limited = True
         accepted = False
+        retried = False  # a rejected attempt of this step before
         while not accepted:
             last = t + hh >= t1
             if hh < 1e-14 and not last:
@@ -485,13 +489,18 @@ def integrate(
                     # half the references' own difference (a diverging state must not loosen
                     # its own tolerance), weighted by 1 / (1 + |J_ii| h): it acts only where the
                     # state is not stiff over the step (a chamber crossing the dead zone; for a
-                    # chamber open to a slot the looser scale let the step go unstable, measured)
+                    # chamber open to a slot the looser scale let the step go unstable, measured).
+                    # The distance of the step's END state, whose error ``ei`` is: a sealed
+                    # chamber carries its error undamped to the port it meets, so a step
+                    # approaching a port must be held to the distance it arrives at, not the
+                    # larger one it left (the larger of the two let swash-10's pre-compression
+                    # overshoot at 30 MPa off by 2.4 % in q_a_ripple; benchmarks/RESULTS.md,
+                    # "Branch rtf4")
                     r0 = diff_ref[i, 0]
                     r1 = diff_ref[i, 1]
-                    d0 = min(abs(y[i] - y[r0]), abs(y[i] - y[r1]), 0.5 * abs(y[r0] - y[r1]))
                     d1 = min(abs(yn - ynew[r0]), abs(yn - ynew[r1]),
                              0.5 * abs(ynew[r0] - ynew[r1]))  # fmt: skip
-                    sc += diff_rtol[i] * max(d0, d1) / (1.0 + snow[i] * hh)
+                    sc += diff_rtol[i] * d1 / (1.0 + snow[i] * hh)
                 ri = (ei / sc) ** 2
                 err += ri
                 if ri > emax:
@@ -510,10 +519,18 @@ def integrate(
                 t = t1 if last else t + hh
                 y[:] = ynew
                 stats[0] += 1
+                if retried:
+                    # no growth right after a rejection ([3] sec. II.4, after Shampine & Watts
+                    # 1979): the error grows along the sealed dead-zone stretch, so the
+                    # controller's proposal after an accepted step was rejected every second
+                    # time; 37 % fewer rejections on the RTF case (benchmarks/RESULTS.md, "Branch
+                    # rtf4")
+                    fac = min(fac, 1.0)
                 if not (limited and fac >= 1.0):
                     h = hh * min(4.0, max(0.2, fac))
             else:
                 stats[1] += 1
+                retried = True
                 hh = hh * min(0.9, max(0.1, fac))
         evaluate(t, y, model, f0, jac, dummy, True)
         stats[2] += 1

@@ -132,5 +132,6 @@ def main() -> None:
             f"{f(e.estimate):<9.5g} CI [{f(e.ci_low):.5g}, {f(e.ci_high):.5g}] {verdict}"
         )
 
+
 if __name__ == "__main__":
     main()

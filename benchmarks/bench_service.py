@@ -109,11 +109,24 @@ def phase_frames(args: argparse.Namespace, folder: Path) -> None:
     frames = frames_of(run, folder)
     period = run.duration_s + 0.1  # the next check 0.1 s after this one's end (rest between)
     base = bare_bus(frames, 100_000)
-    print(json.dumps({"phase": "frames", "baseline_bare_bus_frames_s": round(base),
-                      "frames_per_check": len(frames), "load": load()}), flush=True)
+    print(
+        json.dumps(
+            {
+                "phase": "frames",
+                "baseline_bare_bus_frames_s": round(base),
+                "frames_per_check": len(frames),
+                "load": load(),
+            }
+        ),
+        flush=True,
+    )
     for rate in [int(r) for r in args.rates.split(",")]:
-        mon = Monitor(LIBRARY, "eha-can-example", name=f"bench-{rate}",
-                      store=f"sqlite:///{folder / f'f{rate}.db'}").start()
+        mon = Monitor(
+            LIBRARY,
+            "eha-can-example",
+            name=f"bench-{rate}",
+            store=f"sqlite:///{folder / f'f{rate}.db'}",
+        ).start()
         src = CanSource("virtual", f"bench-{rate}")
         src.start(mon)
         while src.status()["state"] != "up":
@@ -127,8 +140,14 @@ def phase_frames(args: argparse.Namespace, folder: Path) -> None:
             f = frames[sent % len(frames)]
             if sent % len(frames) == 0:
                 k = sent // len(frames)
-            tx.send(can.Message(timestamp=f.timestamp + k * period, arbitration_id=f.arbitration_id,
-                                data=f.data, is_extended_id=f.is_extended_id))
+            tx.send(
+                can.Message(
+                    timestamp=f.timestamp + k * period,
+                    arbitration_id=f.arbitration_id,
+                    data=f.data,
+                    is_extended_id=f.is_extended_id,
+                )
+            )
             sent += 1
             if sent % 200 == 0:
                 ahead = t0 + sent / rate - time.perf_counter()
@@ -148,14 +167,27 @@ def phase_frames(args: argparse.Namespace, folder: Path) -> None:
         src.stop()
         mon.stop()
         tx.shutdown()
-        print(json.dumps({
-            "phase": "frames", "offered_frames_s": rate, "seconds": args.seconds,
-            "achieved_offer_frames_s": round(n / offered_s), "sent": n, "received": got,
-            "dropped": n - got, "sustained_frames_s": round(got / offered_s),
-            "ratio_to_bare_bus": round(got / offered_s / base, 3),
-            "windows_diagnosed": st["windows_diagnosed"], "windows_dropped": st["windows_dropped"],
-            "latency_p99_s": st["latency_s"]["p99"], "rss_mb": round(rss_mb(), 1), "load": load(),
-        }), flush=True)
+        print(
+            json.dumps(
+                {
+                    "phase": "frames",
+                    "offered_frames_s": rate,
+                    "seconds": args.seconds,
+                    "achieved_offer_frames_s": round(n / offered_s),
+                    "sent": n,
+                    "received": got,
+                    "dropped": n - got,
+                    "sustained_frames_s": round(got / offered_s),
+                    "ratio_to_bare_bus": round(got / offered_s / base, 3),
+                    "windows_diagnosed": st["windows_diagnosed"],
+                    "windows_dropped": st["windows_dropped"],
+                    "latency_p99_s": st["latency_s"]["p99"],
+                    "rss_mb": round(rss_mb(), 1),
+                    "load": load(),
+                }
+            ),
+            flush=True,
+        )
 
 
 def phase_latency(args: argparse.Namespace, folder: Path) -> None:
@@ -182,14 +214,24 @@ def phase_latency(args: argparse.Namespace, folder: Path) -> None:
     mon.wait_idle(120)
     lat = np.array(list(mon._latencies))
     mon.stop()
-    print(json.dumps({
-        "phase": "latency", "checks": args.checks, "diagnosed": int(lat.size),
-        "p50_s": round(float(np.percentile(lat, 50)), 3),
-        "p99_s": round(float(np.percentile(lat, 99)), 3), "max_s": round(float(lat.max()), 3),
-        "baseline_diagnose_median_s": round(float(np.median(t_alone)), 3),
-        "ratio_p50_to_diagnose": round(float(np.percentile(lat, 50) / np.median(t_alone)), 3),
-        "load": load(),
-    }), flush=True)
+    print(
+        json.dumps(
+            {
+                "phase": "latency",
+                "checks": args.checks,
+                "diagnosed": int(lat.size),
+                "p50_s": round(float(np.percentile(lat, 50)), 3),
+                "p99_s": round(float(np.percentile(lat, 99)), 3),
+                "max_s": round(float(lat.max()), 3),
+                "baseline_diagnose_median_s": round(float(np.median(t_alone)), 3),
+                "ratio_p50_to_diagnose": round(
+                    float(np.percentile(lat, 50) / np.median(t_alone)), 3
+                ),
+                "load": load(),
+            }
+        ),
+        flush=True,
+    )
 
 
 def phase_memory(args: argparse.Namespace, folder: Path) -> None:
@@ -198,8 +240,9 @@ def phase_memory(args: argparse.Namespace, folder: Path) -> None:
     from pumpfdi.service import Monitor
 
     run = check_run()
-    mon = Monitor(LIBRARY, name="bench-mem", store=f"sqlite:///{folder / 'mem.db'}",
-                  backpressure=True).start()
+    mon = Monitor(
+        LIBRARY, name="bench-mem", store=f"sqlite:///{folder / 'mem.db'}", backpressure=True
+    ).start()
     cycle_s = 10.0
     checks = int(args.hours * 3600 / cycle_s)
     rest_t = np.arange(0.0, cycle_s - run.duration_s - 0.01, 0.01) + run.duration_s + 0.01
@@ -217,13 +260,25 @@ def phase_memory(args: argparse.Namespace, folder: Path) -> None:
     st = mon.stats()
     mon.stop()
     rss = [s[1] for s in samples]
-    print(json.dumps({
-        "phase": "memory", "bus_hours": args.hours, "checks": checks,
-        "diagnosed": st["windows_diagnosed"], "wall_s": round(time.perf_counter() - t0, 1),
-        "rss_first_mb": rss[0], "rss_last_mb": rss[-1], "rss_max_mb": max(rss),
-        "rss_after_first_30_checks_mb": rss[1] if len(rss) > 1 else rss[0],
-        "held_samples_max": max(s[2] for s in samples), "samples": samples, "load": load(),
-    }), flush=True)
+    print(
+        json.dumps(
+            {
+                "phase": "memory",
+                "bus_hours": args.hours,
+                "checks": checks,
+                "diagnosed": st["windows_diagnosed"],
+                "wall_s": round(time.perf_counter() - t0, 1),
+                "rss_first_mb": rss[0],
+                "rss_last_mb": rss[-1],
+                "rss_max_mb": max(rss),
+                "rss_after_first_30_checks_mb": rss[1] if len(rss) > 1 else rss[0],
+                "held_samples_max": max(s[2] for s in samples),
+                "samples": samples,
+                "load": load(),
+            }
+        ),
+        flush=True,
+    )
 
 
 async def _hammer(url: str, conns: int, seconds: float) -> float:
@@ -246,8 +301,12 @@ async def _hammer(url: str, conns: int, seconds: float) -> float:
 
 
 def _wrk(url: str, conns: int, seconds: float) -> dict[str, Any]:
-    out = subprocess.run(["wrk", "-t2", f"-c{conns}", f"-d{int(seconds)}s", "--latency", url],
-                         capture_output=True, text=True, check=True).stdout
+    out = subprocess.run(
+        ["wrk", "-t2", f"-c{conns}", f"-d{int(seconds)}s", "--latency", url],
+        capture_output=True,
+        text=True,
+        check=True,
+    ).stdout
     res: dict[str, Any] = {}
     for line in out.splitlines():
         s = line.split()
@@ -275,8 +334,15 @@ def phase_http(args: argparse.Namespace, folder: Path) -> None:
         port = s.getsockname()[1]
     cfg = ServiceConfig(library=LIBRARY, db=str(folder / "http.db"), port=port, name="bench-http")
     svc = DiagnosisService(cfg)
-    server = uvicorn.Server(uvicorn.Config(create_app(cfg, service=svc), host="127.0.0.1",
-                                           port=port, log_level="warning", access_log=False))
+    server = uvicorn.Server(
+        uvicorn.Config(
+            create_app(cfg, service=svc),
+            host="127.0.0.1",
+            port=port,
+            log_level="warning",
+            access_log=False,
+        )
+    )
     th = threading.Thread(target=server.run, daemon=True)
     th.start()
     while not server.started:
@@ -295,8 +361,13 @@ def phase_http(args: argparse.Namespace, folder: Path) -> None:
     build_ms = (time.perf_counter() - t0) / n * 1e3
     base = f"http://127.0.0.1:{port}"
     tool = "wrk" if shutil.which("wrk") else "httpx2"
-    res: dict[str, Any] = {"phase": "http", "tool": tool, "connections": 50,
-                           "seconds": args.http_seconds, "state_build_ms": round(build_ms, 2)}
+    res: dict[str, Any] = {
+        "phase": "http",
+        "tool": tool,
+        "connections": 50,
+        "seconds": args.http_seconds,
+        "state_build_ms": round(build_ms, 2),
+    }
     for path in ("/healthz", "/v1/state"):
         if tool == "wrk":
             r = _wrk(base + path, 50, args.http_seconds)
@@ -326,27 +397,54 @@ def phase_fleet(args: argparse.Namespace, folder: Path) -> None:
     from pumpfdi.diagnosis import DiagnosisOptions
 
     opts = DiagnosisOptions(false_alarm_rate=args.false_alarm_rate, novelty_rate=args.novelty_rate)
-    mon = Monitor(LIBRARY, name="bench-fleet", store=f"sqlite:///{folder / 'fleet.db'}",
-                  backpressure=True, options=opts).start()
+    mon = Monitor(
+        LIBRARY,
+        name="bench-fleet",
+        store=f"sqlite:///{folder / 'fleet.db'}",
+        backpressure=True,
+        options=opts,
+    ).start()
     rows = []
     for k in range(1, args.flights + 1):
         sev = s0 + rate * k
         inst = [FaultInstance(specs["distribution_plate_wear"], sev)]
         temp = 273.15 + 40.0 + 10.0 * np.sin(k)  # the fleet flies at varied fluid temperatures
-        run = pumpfdi.simulate(apply_faults(pump, inst), "preflight", temp_k=temp, seed=500 + k,
-                               faults=fault_records(inst))
+        run = pumpfdi.simulate(
+            apply_faults(pump, inst),
+            "preflight",
+            temp_k=temp,
+            seed=500 + k,
+            faults=fault_records(inst),
+        )
         mon.feed_run(run, offset_s=k * 10.0)
         mon.flush()
         mon.wait_idle(120)
         last = mon.last
-        rows.append([k, round(sev, 3), last.state, last.top_fault,
-                     round(last.health.get("severity:distribution_plate_wear", float("nan")), 3)])
+        rows.append(
+            [
+                k,
+                round(sev, 3),
+                last.state,
+                last.top_fault,
+                round(last.health.get("severity:distribution_plate_wear", float("nan")), 3),
+            ]
+        )
     prog = mon.trends().get("severity:distribution_plate_wear", {}).get("prognosis", {})
     mon.stop()
     true_left = (1.0 - s0) / rate - args.flights
-    print(json.dumps({"phase": "fleet", "flights": args.flights, "true_remaining": true_left,
-                      "prognosis": prog.get("flights"), "rows": rows, "load": load()}),
-          flush=True)
+    print(
+        json.dumps(
+            {
+                "phase": "fleet",
+                "flights": args.flights,
+                "true_remaining": true_left,
+                "prognosis": prog.get("flights"),
+                "rows": rows,
+                "load": load(),
+            }
+        ),
+        flush=True,
+    )
 
 
 def main() -> None:
@@ -365,8 +463,13 @@ def main() -> None:
     globals()["LIBRARY"] = args.library
     with tempfile.TemporaryDirectory(prefix="pumpfdi-bench-service-") as tmp:
         for ph in args.phases.split(","):
-            {"frames": phase_frames, "latency": phase_latency, "memory": phase_memory,
-             "http": phase_http, "fleet": phase_fleet}[ph](args, Path(tmp))
+            {
+                "frames": phase_frames,
+                "latency": phase_latency,
+                "memory": phase_memory,
+                "http": phase_http,
+                "fleet": phase_fleet,
+            }[ph](args, Path(tmp))
 
 
 if __name__ == "__main__":

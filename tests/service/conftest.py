@@ -142,7 +142,10 @@ def simulate_check(temp_c: float, seed: int, faults: list[tuple[str, float]]) ->
     inst = [FaultInstance(specs[f], s) for f, s in faults]
     pump = pumpfdi.load_pump("eha-mbd7")
     run = pumpfdi.simulate(
-        apply_faults(pump, inst), "preflight", temp_k=273.15 + temp_c, seed=seed,
+        apply_faults(pump, inst),
+        "preflight",
+        temp_k=273.15 + temp_c,
+        seed=seed,
         faults=fault_records(inst),
     )
     return apply_sensor_faults(run, inst)

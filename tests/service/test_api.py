@@ -20,8 +20,12 @@ TOKEN = "s3cret-token-of-the-test"
 
 
 def make(tmp_path: Path, **kw) -> tuple[TestClient, DiagnosisService]:
-    cfg = ServiceConfig(library="fake", db=str(tmp_path / "api.db"), name="api",
-                        **{"max_upload_bytes": 200_000, **kw})
+    cfg = ServiceConfig(
+        library="fake",
+        db=str(tmp_path / "api.db"),
+        name="api",
+        **{"max_upload_bytes": 200_000, **kw},
+    )
     svc = DiagnosisService(cfg, engine=FakeEngine())
     client = TestClient(create_app(cfg, service=svc))
     return client, svc
@@ -146,10 +150,16 @@ def test_metrics_exposition(api):
     client, svc = api
     feed(svc, [0.3])
     text = client.get("/metrics").text
-    for name in ("pumpfdi_frames_total", "pumpfdi_decode_errors_total{kind=\"malformed\"}",
-                 "pumpfdi_last_frame_age_seconds", "pumpfdi_diagnosis_latency_seconds_bucket",
-                 'pumpfdi_health_index{index="severity:plate"}', "pumpfdi_source_up",
-                 'pumpfdi_diagnoses_total{state="faulty"} 1.0', "pumpfdi_prognosis_remaining"):
+    for name in (
+        "pumpfdi_frames_total",
+        'pumpfdi_decode_errors_total{kind="malformed"}',
+        "pumpfdi_last_frame_age_seconds",
+        "pumpfdi_diagnosis_latency_seconds_bucket",
+        'pumpfdi_health_index{index="severity:plate"}',
+        "pumpfdi_source_up",
+        'pumpfdi_diagnoses_total{state="faulty"} 1.0',
+        "pumpfdi_prognosis_remaining",
+    ):
         assert name in text, name
     from prometheus_client.parser import text_string_to_metric_families
 
@@ -162,8 +172,9 @@ def test_metrics_exposition(api):
 def test_openapi_and_page(api):
     client, _ = api
     spec = client.get("/openapi.json").json()
-    assert {"/healthz", "/readyz", "/v1/state", "/v1/diagnoses", "/v1/diagnose",
-            "/metrics"} <= set(spec["paths"])
+    assert {"/healthz", "/readyz", "/v1/state", "/v1/diagnoses", "/v1/diagnose", "/metrics"} <= set(
+        spec["paths"]
+    )
     page = client.get("/")
     assert page.status_code == 200 and "pumpfdi health monitor" in page.text
 

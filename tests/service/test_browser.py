@@ -39,8 +39,15 @@ def server(tmp_path: Path):
     port = free_port()
     cfg = ServiceConfig(library="fake", db=str(tmp_path / "b.db"), name="pump-42", port=port)
     svc = DiagnosisService(cfg, engine=FakeEngine())
-    server = uvicorn.Server(uvicorn.Config(create_app(cfg, service=svc), host="127.0.0.1",
-                                           port=port, log_level="warning", lifespan="on"))
+    server = uvicorn.Server(
+        uvicorn.Config(
+            create_app(cfg, service=svc),
+            host="127.0.0.1",
+            port=port,
+            log_level="warning",
+            lifespan="on",
+        )
+    )
     th = threading.Thread(target=server.run, daemon=True)
     th.start()
     wait_for(lambda: server.started, 30)
@@ -59,12 +66,22 @@ def server(tmp_path: Path):
 
 
 def run_chromium(url: str, profile: Path, *extra: str) -> subprocess.CompletedProcess[str]:
-    flags = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
-             "--disable-background-networking", "--disable-component-update", "--disable-sync",
-             f"--user-data-dir={profile}", "--virtual-time-budget=8000",
-             "--window-size=900,800"]
-    return subprocess.run([chromium(), *flags, *extra, url], capture_output=True, text=True,
-                          timeout=120, check=False)
+    flags = [
+        "--headless",
+        "--no-sandbox",
+        "--disable-gpu",
+        "--disable-quic",
+        "--no-first-run",
+        "--disable-background-networking",
+        "--disable-component-update",
+        "--disable-sync",
+        f"--user-data-dir={profile}",
+        "--virtual-time-budget=8000",
+        "--window-size=900,800",
+    ]
+    return subprocess.run(
+        [chromium(), *flags, *extra, url], capture_output=True, text=True, timeout=120, check=False
+    )
 
 
 def test_the_page_renders_state_trend_and_history(server: str, tmp_path: Path):

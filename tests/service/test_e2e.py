@@ -72,13 +72,19 @@ def test_faulty_run_on_a_virtual_bus_is_reported_and_survives_a_restart(tiny, tm
     with can.LogReader(str(blf)) as reader:
         frames = list(reader)
     assert len(frames) >= 40000  # 4 messages x 10 001 samples
-    expected = diagnose(read_log(blf, "eha-can-example"), tiny.lib, pump="eha-mbd7",
-                        options=tiny.options)
+    expected = diagnose(
+        read_log(blf, "eha-can-example"), tiny.lib, pump="eha-mbd7", options=tiny.options
+    )
     channel = "svc-e2e"
-    cfg = ServiceConfig(library=str(tiny.lib), channel_map="eha-can-example",
-                        source=f"can:virtual:{channel}", db=str(tmp_path / "e2e.db"),
-                        false_alarm_rate=tiny.options.false_alarm_rate,
-                        novelty_rate=tiny.options.novelty_rate, name="bench-pump")
+    cfg = ServiceConfig(
+        library=str(tiny.lib),
+        channel_map="eha-can-example",
+        source=f"can:virtual:{channel}",
+        db=str(tmp_path / "e2e.db"),
+        false_alarm_rate=tiny.options.false_alarm_rate,
+        novelty_rate=tiny.options.novelty_rate,
+        name="bench-pump",
+    )
     with TestClient(create_app(cfg)) as client:
         svc: DiagnosisService = client.app.state.service
         assert svc.wait_ready(300)

@@ -61,8 +61,10 @@ def test_fleet_prognosis_covers_the_known_crossing(tmp_path: Path):
         for pump in range(8):
             rng = np.random.default_rng(100 * pump + len(kind))
             sev, left = truth(kind, pump)
-            noisy = sev + rng.normal(0.0, 0.03, sev.size) if kind == "linear" else (
-                sev * np.exp(rng.normal(0.0, 0.05, sev.size))
+            noisy = (
+                sev + rng.normal(0.0, 0.03, sev.size)
+                if kind == "linear"
+                else (sev * np.exp(rng.normal(0.0, 0.05, sev.size)))
             )
             mon = Monitor(FakeEngine(), name=f"{fault}-{pump}", store=store).start()
             fly(mon, noisy, fault)
@@ -95,8 +97,12 @@ def test_too_few_and_too_noisy_are_said(tmp_path: Path):
 
 
 def test_the_prognosis_is_on_state_page_data_and_metrics(tmp_path: Path):
-    cfg = ServiceConfig(library="fake", db=str(tmp_path / "p.db"), name="plate-pump",
-                        thresholds={"severity:plate": 0.8})
+    cfg = ServiceConfig(
+        library="fake",
+        db=str(tmp_path / "p.db"),
+        name="plate-pump",
+        thresholds={"severity:plate": 0.8},
+    )
     svc = DiagnosisService(cfg, engine=FakeEngine())
     sev, _ = truth("linear", 0)
     with TestClient(create_app(cfg, service=svc)) as client:
@@ -109,9 +115,14 @@ def test_the_prognosis_is_on_state_page_data_and_metrics(tmp_path: Path):
         assert prog["remaining"] == pytest.approx((0.8 - 0.15) / 0.03 - FLIGHTS, abs=1e-6)
         assert len(tr["points"]) == FLIGHTS
         text = client.get("/metrics").text
-        line = [x for x in text.splitlines() if x.startswith("pumpfdi_prognosis_remaining{")
-                and 'index="severity:plate"' in x and 'axis="flights"' in x
-                and 'bound="estimate"' in x]
+        line = [
+            x
+            for x in text.splitlines()
+            if x.startswith("pumpfdi_prognosis_remaining{")
+            and 'index="severity:plate"' in x
+            and 'axis="flights"' in x
+            and 'bound="estimate"' in x
+        ]
         assert len(line) == 1 and float(line[0].split()[-1]) == pytest.approx(
             prog["remaining"], rel=1e-9
         )

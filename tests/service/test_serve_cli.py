@@ -43,18 +43,51 @@ def test_a_port_in_use_is_one_line(tiny, capsys):
         s.bind(("127.0.0.1", 0))
         s.listen()
         port = s.getsockname()[1]
-        assert main(["serve", "--library", str(tiny.lib), "--port", str(port),
-                     "--false-alarm-rate", "0.05", "--novelty-rate", "0.1"]) == 1
+        assert (
+            main(
+                [
+                    "serve",
+                    "--library",
+                    str(tiny.lib),
+                    "--port",
+                    str(port),
+                    "--false-alarm-rate",
+                    "0.05",
+                    "--novelty-rate",
+                    "0.1",
+                ]
+            )
+            == 1
+        )
     err = capsys.readouterr().err
     assert f"cannot listen on 127.0.0.1:{port}" in err
 
 
 @pytest.mark.filterwarnings("ignore:Degrees of freedom <= 0 for slice:RuntimeWarning")
 def test_check_loads_everything_and_exits(tiny, tmp_path: Path, capsys):
-    assert main(["serve", "--check", "--library", str(tiny.lib), "--map", "eha-can-example",
-                 "--source", "can:virtual:chk", "--db", str(tmp_path / "c.db"),
-                 "--false-alarm-rate", "0.05", "--novelty-rate", "0.1",
-                 "--log-format", "text"]) == 0
+    assert (
+        main(
+            [
+                "serve",
+                "--check",
+                "--library",
+                str(tiny.lib),
+                "--map",
+                "eha-can-example",
+                "--source",
+                "can:virtual:chk",
+                "--db",
+                str(tmp_path / "c.db"),
+                "--false-alarm-rate",
+                "0.05",
+                "--novelty-rate",
+                "0.1",
+                "--log-format",
+                "text",
+            ]
+        )
+        == 0
+    )
     out = capsys.readouterr().out
     assert "configuration ok (36 library cases" in out and "can:virtual:chk" in out
 
@@ -72,10 +105,28 @@ def test_a_server_process_serves_logs_json_and_stops_on_sigterm(tiny, tmp_path: 
     token = tmp_path / "token"
     token.write_text("a-token-of-twenty-chars\n")
     proc = subprocess.Popen(
-        [sys.executable, "-m", "pumpfdi", "serve", "--library", str(tiny.lib),
-         "--db", str(tmp_path / "s.db"), "--port", str(port), "--token-file", str(token),
-         "--false-alarm-rate", "0.05", "--novelty-rate", "0.1"],
-        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=dict(os.environ),
+        [
+            sys.executable,
+            "-m",
+            "pumpfdi",
+            "serve",
+            "--library",
+            str(tiny.lib),
+            "--db",
+            str(tmp_path / "s.db"),
+            "--port",
+            str(port),
+            "--token-file",
+            str(token),
+            "--false-alarm-rate",
+            "0.05",
+            "--novelty-rate",
+            "0.1",
+        ],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        env=dict(os.environ),
     )
     try:
         url = f"http://127.0.0.1:{port}"
@@ -90,8 +141,11 @@ def test_a_server_process_serves_logs_json_and_stops_on_sigterm(tiny, tmp_path: 
         else:
             raise AssertionError("server never ready")
         assert httpx.get(f"{url}/v1/state", timeout=5).status_code == 401
-        ok = httpx.get(f"{url}/v1/state", timeout=5,
-                       headers={"Authorization": "Bearer a-token-of-twenty-chars"})
+        ok = httpx.get(
+            f"{url}/v1/state",
+            timeout=5,
+            headers={"Authorization": "Bearer a-token-of-twenty-chars"},
+        )
         assert ok.status_code == 200 and ok.json()["monitor"] == "pumpfdi"
     finally:
         proc.send_signal(signal.SIGTERM)

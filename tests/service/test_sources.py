@@ -27,17 +27,28 @@ DB = load_database(shipped_dbc()).db
 def check_frames(t0: float, severity: float) -> list[can.Message]:
     """One test check as EHA CAN frames (pressure, motor, thermal at 1 kHz)."""
     t, cols = check_samples(t0, severity)
-    pres, mot, th = (DB.get_message_by_name(n) for n in ("EHA_Pressure", "EHA_Motor",
-                                                           "EHA_Thermal"))
+    pres, mot, th = (
+        DB.get_message_by_name(n) for n in ("EHA_Pressure", "EHA_Motor", "EHA_Thermal")
+    )
     out = []
     for i, ti in enumerate(t):
         rpm = cols["shaft_speed_rad_s"][i] * 60.0 / (2 * np.pi)
-        for m, vals in ((pres, {"PortA": cols["p_a_pa"][i] / 1e5, "PortB": 50.0,
-                                "Accumulator": 50.0, "Case": 1.0}),
-                        (mot, {"Speed": rpm, "Position": 0.0, "Torque": 0.0, "MotorState": 1}),
-                        (th, {"FluidTemp": 46.85, "JackPos": 0.0})):
-            out.append(can.Message(timestamp=float(ti), arbitration_id=m.frame_id,
-                                   data=m.encode(vals), is_extended_id=False))
+        for m, vals in (
+            (
+                pres,
+                {"PortA": cols["p_a_pa"][i] / 1e5, "PortB": 50.0, "Accumulator": 50.0, "Case": 1.0},
+            ),
+            (mot, {"Speed": rpm, "Position": 0.0, "Torque": 0.0, "MotorState": 1}),
+            (th, {"FluidTemp": 46.85, "JackPos": 0.0}),
+        ):
+            out.append(
+                can.Message(
+                    timestamp=float(ti),
+                    arbitration_id=m.frame_id,
+                    data=m.encode(vals),
+                    is_extended_id=False,
+                )
+            )
     return out
 
 
@@ -122,8 +133,14 @@ def test_a_silent_bus_is_reopened():
         return can.Bus(interface="virtual", channel="svc-test-3")
 
     mon = Monitor(FakeEngine(), "eha-can-example", name="silent").start()
-    src = CanSource("virtual", "svc-test-3", bus_factory=factory, silence_s=0.3,
-                    recv_timeout_s=0.05, backoff_s=(0.05, 0.1))
+    src = CanSource(
+        "virtual",
+        "svc-test-3",
+        bus_factory=factory,
+        silence_s=0.3,
+        recv_timeout_s=0.05,
+        backoff_s=(0.05, 0.1),
+    )
     src.start(mon)
     wait_for(lambda: len(opened) >= 3, 10)
     src.stop()

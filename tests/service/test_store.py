@@ -19,9 +19,17 @@ from .conftest import free_port
 
 def rec(i: int, state: str = "faulty", monitor: str = "m", kind: str = "window") -> DiagnosisRecord:
     return DiagnosisRecord(
-        monitor=monitor, kind=kind, state=state, report={"i": i, "nan": float("nan")},
-        created_s=1_000_000.0 + i, window=i, t_start_s=float(i), t_end_s=i + 0.5,
-        top_fault="plate" if state == "faulty" else None, severity=0.1 * i, confidence=0.9,
+        monitor=monitor,
+        kind=kind,
+        state=state,
+        report={"i": i, "nan": float("nan")},
+        created_s=1_000_000.0 + i,
+        window=i,
+        t_start_s=float(i),
+        t_end_s=i + 0.5,
+        top_fault="plate" if state == "faulty" else None,
+        severity=0.1 * i,
+        confidence=0.9,
         latency_s=0.4,
     )
 
@@ -37,8 +45,13 @@ def test_sqlite_is_in_wal_mode_with_full_sync(tmp_path: Path):
 
 def test_one_transaction_per_diagnosis_with_points_and_state(tmp_path: Path):
     store = Store(sqlite_url(tmp_path / "s.db"))
-    did = store.add_diagnosis(rec(1), {"anomaly": 2.0, "bad": float("nan")}, 1, 10.0,
-                              {"window_seq": 1, "last": {"window": 1}})
+    did = store.add_diagnosis(
+        rec(1),
+        {"anomaly": 2.0, "bad": float("nan")},
+        1,
+        10.0,
+        {"window_seq": 1, "last": {"window": 1}},
+    )
     row = store.get_diagnosis(did)
     assert row["report"] == {"i": 1, "nan": None}  # JSON has no NaN: stored as null
     assert store.health_points("m") == [("anomaly", 1, 10.0, 2.0)]  # NaN points are skipped
@@ -111,8 +124,7 @@ while True:
 @pytest.mark.slow
 def test_kill_9_loses_no_committed_diagnosis(tmp_path: Path):
     url = sqlite_url(tmp_path / "k.db")
-    proc = subprocess.Popen([sys.executable, "-c", WRITER, url], stdout=subprocess.PIPE,
-                            text=True)
+    proc = subprocess.Popen([sys.executable, "-c", WRITER, url], stdout=subprocess.PIPE, text=True)
     acked = 0
     assert proc.stdout is not None
     while acked < 200:  # let it commit a few hundred transactions, then kill it mid-stream
@@ -173,16 +185,42 @@ def postgres(tmp_path_factory: pytest.TempPathFactory):
         for p in (root, sock):
             os.chown(p, pw.pw_uid, pw.pw_gid)
         prefix = [runuser, "-u", "postgres", "--"]
-    init = subprocess.run([*prefix, str(bindir / "initdb"), "-D", str(data), "-A", "trust",
-                           "-U", "postgres", "--no-sync"], capture_output=True, text=True)
+    init = subprocess.run(
+        [
+            *prefix,
+            str(bindir / "initdb"),
+            "-D",
+            str(data),
+            "-A",
+            "trust",
+            "-U",
+            "postgres",
+            "--no-sync",
+        ],
+        capture_output=True,
+        text=True,
+    )
     if init.returncode != 0:
         shutil.rmtree(root, ignore_errors=True)
         pytest.skip(f"initdb failed: {init.stderr.strip()[-300:]}")
     port = free_port()
     start = subprocess.run(
-        [*prefix, str(bindir / "pg_ctl"), "-D", str(data), "-l", str(root / "log"), "-w", "-t",
-         "60", "-o", f"-p {port} -k {sock} -c listen_addresses=127.0.0.1 -c fsync=off", "start"],
-        capture_output=True, text=True,
+        [
+            *prefix,
+            str(bindir / "pg_ctl"),
+            "-D",
+            str(data),
+            "-l",
+            str(root / "log"),
+            "-w",
+            "-t",
+            "60",
+            "-o",
+            f"-p {port} -k {sock} -c listen_addresses=127.0.0.1 -c fsync=off",
+            "start",
+        ],
+        capture_output=True,
+        text=True,
     )
     if start.returncode != 0:
         shutil.rmtree(root, ignore_errors=True)
@@ -190,8 +228,10 @@ def postgres(tmp_path_factory: pytest.TempPathFactory):
     try:
         yield f"postgresql+psycopg://postgres@127.0.0.1:{port}/postgres"
     finally:
-        subprocess.run([*prefix, str(bindir / "pg_ctl"), "-D", str(data), "-m", "immediate",
-                        "stop"], capture_output=True)
+        subprocess.run(
+            [*prefix, str(bindir / "pg_ctl"), "-D", str(data), "-m", "immediate", "stop"],
+            capture_output=True,
+        )
         shutil.rmtree(root, ignore_errors=True)
 
 
@@ -212,8 +252,9 @@ def test_two_service_instances_share_one_postgresql_server(postgres: str):
 
     from .conftest import FakeEngine, check_samples
 
-    monitors = [Monitor(FakeEngine(), name=f"pump-{k}", store=Store(postgres)).start()
-                for k in range(2)]
+    monitors = [
+        Monitor(FakeEngine(), name=f"pump-{k}", store=Store(postgres)).start() for k in range(2)
+    ]
     for k, mon in enumerate(monitors):
         t, cols = check_samples(10.0, 0.2 + 0.1 * k)
         mon.feed_arrays(t, cols)

@@ -41,8 +41,10 @@ def test_exponential_leaves_out_non_positive_points_and_says_so():
     assert few.status == "too_few" and "3 non-positive left out" in few.message
 
 
-@pytest.mark.parametrize(("law", "sigma"), [("linear", 0.03), ("linear", 0.1),
-                                            ("exponential", 0.03), ("exponential", 0.2)])
+@pytest.mark.parametrize(
+    ("law", "sigma"),
+    [("linear", 0.03), ("linear", 0.1), ("exponential", 0.03), ("exponential", 0.2)],
+)
 def test_interval_covers_the_true_crossing_at_its_coverage(law, sigma):
     # 300 simulated histories with known drift and Gaussian noise (multiplicative for the
     # exponential law): the 90 % interval must cover the true crossing in 90 % of them.

@@ -133,7 +133,8 @@ class DiagnosisService:
             store=self.store,
             name=config.name,
             max_pending=config.max_pending,
-            thresholds=config.thresholds, backpressure=spec.kind in ("replay", "mcap-dir"),
+            thresholds=config.thresholds,
+            backpressure=spec.kind in ("replay", "mcap-dir"),
         )
         self.source: Source
         if spec.kind == "can":
@@ -516,7 +517,10 @@ def create_app(
             )
         since_s, until_s = _parse_time(since, "since"), _parse_time(until, "until")
         filters: dict[str, Any] = {
-            "since_s": since_s, "until_s": until_s, "state": state, "kind": kind
+            "since_s": since_s,
+            "until_s": until_s,
+            "state": state,
+            "kind": kind,
         }
         rows = svc.store.list_diagnoses(limit=limit, before_id=before_id, **filters)
         for r in rows:

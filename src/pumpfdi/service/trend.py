@@ -236,7 +236,11 @@ def fit_drift(
     order = np.argsort(u, kind="stable")
     u, y = u[order], y[order]
     base: dict[str, Any] = {
-        "index": index, "law": law, "axis": axis, "threshold": threshold, "coverage": coverage
+        "index": index,
+        "law": law,
+        "axis": axis,
+        "threshold": threshold,
+        "coverage": coverage,
     }
     left_out = 0
     if law == "exponential":
@@ -385,8 +389,13 @@ def _step(u: Array, y: Array, base: dict[str, Any], seed: int) -> Prognosis:
     m1, m2 = float(y[:k].mean()), float(y[k:].mean())
     resid = np.concatenate((y[:k] - m1, y[k:] - m2))
     s = float(np.sqrt((resid @ resid) / (n - 2)))
-    params = {"level_before": m1, "level_after": m2, "step_at": float(u[k]), "level_sd": s,
-              "p_value": p_value}
+    params = {
+        "level_before": m1,
+        "level_after": m2,
+        "step_at": float(u[k]),
+        "level_sd": s,
+        "p_value": p_value,
+    }
     if not p_value < 1.0 - coverage:
         mean = float(y.mean())
         past = thr is not None and (mean >= thr if thr >= float(y[0]) else mean <= thr)

@@ -204,6 +204,26 @@ def test_severity_interval_covers_severities_between_the_library_levels() -> Non
     assert float(np.mean((st >= lo) & (st <= hi))) >= 0.86
 
 
+@pytest.mark.parametrize("seed", range(5))
+def test_severity_fit_is_not_the_mean_on_noisy_rows(seed: int) -> None:
+    # Six features, each linear in the severity with unit-order noise: the severity is
+    # recoverable from their mean (about 0.1 error), but the Gaussian process's marginal
+    # likelihood has a plateau at the 0.1 length-scale bound where it interpolates the noise and
+    # predicts the rows' mean severity (0.5875) everywhere else. One optimiser start stopped there
+    # in 4 of these 5 draws (and on the aeration rows of the shipped library of 2026-12-18);
+    # the seeded restarts (severity.GP_RESTARTS) find the smooth fit: each level's mean row is
+    # predicted within 0.12 of its level (0.02-0.07 measured; 0.41 on the plateau).
+    rng = np.random.default_rng(seed)
+    levels = np.array([0.2, 0.45, 0.7, 1.0])
+    s = np.repeat(levels, 30)
+    x = np.column_stack(
+        [s * rng.uniform(0.5, 2) + 0.5 * rng.standard_normal(s.size) for _ in range(6)]
+    )
+    reg = SeverityRegressor(coverage=0.9).fit(x, s)
+    centres = np.array([x[s == lv].mean(axis=0) for lv in levels])
+    assert np.max(np.abs(reg.predict(centres) - levels)) < 0.12
+
+
 def test_detector_correlation_shrinkage_runs_from_full_to_diagonal() -> None:
     rng = np.random.default_rng(9)
     a = rng.standard_normal((500, 1))

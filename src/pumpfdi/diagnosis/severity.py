@@ -39,6 +39,19 @@ FloatArray = npt.NDArray[np.float64]
 #: Distinct severity levels from which the interval's folds leave one level out (fewer:
 #: shuffled folds). [-]
 MIN_LEVELS = 3
+#: Largest white-noise level of the Gaussian process, a share of the (normalised) severity
+#: variance: up to all of it, so rows whose features say little about the severity are
+#: explained as noise, not interpolated. It was 0.1: the refeed-valve leak's fit sat at that
+#: bound (log marginal likelihood -102.2, with 1.0: -91.8, shipped library of 2026-12-18). [-]
+GP_NOISE_MAX = 1.0
+#: Restarts of the marginal-likelihood search from random hyper-parameters (seeded by
+#: ``random_state=0``, so deterministic) after the one from the kernel's initial values
+#: (Rasmussen and Williams 2006, sec. 5.4.1: the marginal likelihood has local optima). With
+#: one start the aeration's fit on the rebuilt library of 2026-12-18 stopped on the plateau
+#: of a 0.1 length scale (log marginal likelihood -170.3, every prediction 0.5875 = the rows'
+#: mean severity; 8 restarts: -55.4, length 5.7); on noisy synthetic rows the single start
+#: does so in 30 of 40 draws (tests/diagnosis/test_severity.py). [-]
+GP_RESTARTS = 8
 
 
 def conformal_halfwidth(abs_errors: FloatArray, coverage: float) -> float:
@@ -110,15 +123,17 @@ class SeverityRegressor(RegressorMixin, BaseEstimator):  # type: ignore[misc]
         fixed = kernel is not None
         if kernel is None:
             kernel = ConstantKernel(0.1, (1e-3, 1e2)) * RBF(2.0, (0.1, 1e2)) + WhiteKernel(
-                1e-3, (1e-6, 1e-1)
+                1e-3, (1e-6, GP_NOISE_MAX)
             )
         import warnings
 
         from sklearn.exceptions import ConvergenceWarning
 
         gp = GaussianProcessRegressor(
-            kernel, normalize_y=True, random_state=0, optimizer=None if fixed else "fmin_l_bfgs_b"
-        )
+            kernel, normalize_y=True, random_state=0,
+            optimizer=None if fixed else "fmin_l_bfgs_b",
+            n_restarts_optimizer=0 if fixed else GP_RESTARTS,
+        )  # fmt: skip
         with warnings.catch_warnings():
             # a hyper-parameter at its bound (e.g. no noise left on a clean signature) is a
             # valid fit inside the assumed kernel ranges, not a failure

@@ -64,19 +64,44 @@ def test_a_full_disk_behind_stdout_is_one_line(small_fs: SmallFs):
 def test_sigterm_and_sighup_stop_like_ctrl_c(monkeypatch, capsys, sig, code, line):
     from pumpfdi.commands import params
 
-    before = signal.getsignal(sig)
+    # run under `nohup` (SIGHUP inherited as ignored, which main keeps: the next test) the
+    # signal would not stop the command: test the stop from the default disposition
+    inherited = signal.signal(sig, signal.SIG_DFL)
+    try:
+        before = signal.getsignal(sig)
 
-    def slow(args):  # a command that is stopped by a service manager while it runs
-        os.kill(os.getpid(), sig)
-        time.sleep(10)
-        raise AssertionError("not stopped")
+        def slow(args):  # a command that is stopped by a service manager while it runs
+            os.kill(os.getpid(), sig)
+            time.sleep(10)
+            raise AssertionError("not stopped")
 
-    monkeypatch.setattr(params, "run", slow)
-    t0 = time.monotonic()
-    assert main(["params", "list"]) == code  # 128 + the signal number, by convention
-    assert time.monotonic() - t0 < 5.0
-    assert capsys.readouterr().err == line + "\n"
-    assert signal.getsignal(sig) is before  # the handler is main's only while it runs
+        monkeypatch.setattr(params, "run", slow)
+        t0 = time.monotonic()
+        assert main(["params", "list"]) == code  # 128 + the signal number, by convention
+        assert time.monotonic() - t0 < 5.0
+        assert capsys.readouterr().err == line + "\n"
+        assert signal.getsignal(sig) is before  # the handler is main's only while it runs
+    finally:
+        signal.signal(sig, inherited)
+
+
+def test_an_inherited_ignored_sighup_stays_ignored(monkeypatch):
+    # `nohup pumpfdi ...` ignores SIGHUP for the command; main must not undo that
+    from pumpfdi.commands import params
+
+    inherited = signal.signal(signal.SIGHUP, signal.SIG_IGN)
+    try:
+
+        def hung_up(args):  # the terminal closes while the command runs
+            os.kill(os.getpid(), signal.SIGHUP)
+            time.sleep(0.2)
+            return 0
+
+        monkeypatch.setattr(params, "run", hung_up)
+        assert main(["params", "list"]) == 0
+        assert signal.getsignal(signal.SIGHUP) is signal.SIG_IGN
+    finally:
+        signal.signal(signal.SIGHUP, inherited)
 
 
 def test_ctrl_c_is_130_and_one_line(monkeypatch, capsys):

@@ -361,6 +361,51 @@ def test_novelty_max_norm_sees_one_residual_among_many() -> None:
         SignatureNovelty(norm="l1").fit(known, labels)
 
 
+def test_novelty_curves_per_scope_keep_a_fault_in_either_place_known() -> None:
+    # one fault in two places (a leak at valve a or at valve b) moves residual 0 alike and
+    # residual 1 in opposite directions by 8 scatters per unit severity (the shipped library's
+    # two re-feeding valves differ so in the mean torque), beside four faults on residuals
+    # 3-6. The level's plane over the condition through both places sits between them, so a
+    # fresh leak run is up to 5 compressed scatters off it: 9 % of them called unknown, and the
+    # threshold, widened by the library's own leak rows, lets a novel fault moving residual 2
+    # by 6 pass as known in 16 %; a curve per scope: 1.7 % and 0.2 % (measured)
+    rng = np.random.default_rng(23)
+    k, per, p = 5, 120, 10
+
+    def runs(cls: np.ndarray, s: np.ndarray, where: np.ndarray) -> np.ndarray:
+        x = rng.standard_normal((len(s), p))
+        leak = cls == 0
+        x[leak, 0] += 30.0 * s[leak]
+        x[leak, 1] += np.where(where[leak] == "valve b", -8.0, 8.0) * s[leak]
+        for j in range(1, k):
+            x[cls == j, 2 + j] += 30.0 * s[cls == j]
+        return np.column_stack([x, rng.uniform(-1.0, 1.0, len(s))])  # a condition column
+
+    cls = np.repeat(np.arange(k), per)
+    n = cls.size
+    levels = rng.choice([0.25, 0.5, 0.75, 1.0], n)
+    where = np.where(cls == 0, rng.choice(["valve a", "valve b"], n), "")
+    known = runs(cls, levels, where)
+    known[:, -1] = rng.choice(np.linspace(-1.0, 1.0, 5), n)
+    groups = np.searchsorted(np.linspace(-1.0, 1.0, 5), known[:, -1])
+    fit = {"groups": groups, "severity": levels}
+    by_scope = SignatureNovelty(novelty_rate=0.02, n_conditions=1).fit(
+        known, cls.astype(str), scope=where, **fit
+    )
+    one = SignatureNovelty(novelty_rate=0.02, n_conditions=1).fit(known, cls.astype(str), **fit)
+    m = 1000
+    fresh = runs(
+        np.zeros(m, dtype=int), rng.uniform(0.25, 1.0, m), rng.choice(["valve a", "valve b"], m)
+    )
+    novel = runs(np.full(m, -1), np.zeros(m), np.full(m, ""))
+    novel[:, 2] += 6.0
+    assert len(by_scope.curves_) == 6 and len(one.curves_) == 5
+    assert np.mean(by_scope.predict(fresh) == -1) <= 0.05
+    assert np.mean(one.predict(fresh) == -1) >= 0.06
+    assert np.mean(by_scope.predict(novel) == -1) >= 0.95
+    assert np.mean(by_scope.predict(novel) == -1) >= np.mean(one.predict(novel) == -1) + 0.08
+
+
 def test_weighted_conformal_threshold_reduces_to_the_plain_one_and_follows_the_weights() -> None:
     from pumpfdi.diagnosis.detect import conformal_threshold, weighted_conformal_threshold
 

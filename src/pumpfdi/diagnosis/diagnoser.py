@@ -135,6 +135,17 @@ NOVELTY_COVARIANCE: Final = "diagonal"
 #: campaign 20261225 (benchmarks/RESULTS.md, "Novelty 1.6.0"): unknown at severity >= 0.25
 #: 79.6 % (l2, condition-free curves) -> 87 % (l2, conditional) -> 94 % (max, conditional).
 NOVELTY_NORM: Final = "max"
+#: Whether the novelty's signature curves are per scope of the fault (which re-feeding valve
+#: leaks, which piston is worn: the library's ``scope_1`` / ``scope_2``), not per class. On
+#: the shipped library the two valves' leaks differ by 7-11 healthy scatters in the mean
+#: torque and 5-9 in the mean pressure difference at every severity level, and one curve
+#: through both sits between them. Off: measured (benchmarks/RESULTS.md "Novelty by scope"),
+#: single faults >= 0.25 isolated 96.5 -> 97.2 % and 93.1 -> 93.8 % on the dev campaigns
+#: 20261228/29 (the re-feeding valve's runs called unknown 4 -> 1), 95.8 -> 94.4 % on the
+#: fresh 20261230 (the sensor bias's 2 -> 4: the pooled scatter about the finer curves is
+#: smaller, which moves the false "unknown" calls to the faults that have one place); the
+#: left-out faults' novelty unchanged on all three.
+NOVELTY_BY_SCOPE: Final = False
 #: Prior probability of each fault pair relative to each single fault in the isolation
 #: classifier (the rows of a class are weighted so that the library's design - how many rows a
 #: pair has - does not set it). Assumed 0.35: two independent faults are rarer than one (for
@@ -688,6 +699,7 @@ class Diagnoser:
                 np.hstack([z, self._conditions(t)])[faulty], labels[faulty],
                 groups=groups[faulty], severity=sev1[faulty],
                 sample_weight=self._class_weights(labels)[faulty],
+                scope=self._scopes(t)[faulty] if NOVELTY_BY_SCOPE else None,
                 healthy=(None if self.z_calibration_ is None
                          else np.nan_to_num(self.z_calibration_[:, idx], nan=0.0)),
             )  # fmt: skip
@@ -696,6 +708,17 @@ class Diagnoser:
                          fault_groups, confusion)  # fmt: skip
         self._sub[columns] = models
         return models
+
+    @staticmethod
+    def _scopes(t: pd.DataFrame) -> npt.NDArray[np.str_]:
+        """Where each library row's faults sit: ``scope_1 | scope_2`` (empty where the table
+        has no scope, e.g. a library of measured runs)."""
+        parts = [
+            t[c].fillna("").astype(str) if c in t else pd.Series("", index=t.index)
+            for c in ("scope_1", "scope_2")
+        ]
+        out: npt.NDArray[np.str_] = (parts[0] + "|" + parts[1]).to_numpy(dtype=str)
+        return out
 
     @staticmethod
     def _scale(z: FloatArray, healthy: npt.NDArray[np.bool_]) -> FloatArray:

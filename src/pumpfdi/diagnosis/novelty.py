@@ -78,31 +78,52 @@ def _curves(
     severity: FloatArray,
     floor: float = 1.0 / COMPRESS_SCALE,
     cond: FloatArray | None = None,
+    scope: npt.NDArray[Any] | None = None,
 ) -> tuple[list[tuple[FloatArray, FloatArray]], FloatArray]:
-    """Nodes per class (origin first) as ``(a, B)``, the node at condition ``c`` being
-    ``a + c @ B`` (``a`` of shape (levels + 1, p), ``B`` of shape (levels + 1, q, p)), and the
-    pooled within-level scatter about the nodes."""
+    """Nodes per class and scope (origin first) as ``(a, B)``, the node at condition ``c``
+    being ``a + c @ B`` (``a`` of shape (levels + 1, p), ``B`` of shape (levels + 1, q, p)),
+    and the pooled within-level scatter about the nodes.
+
+    Where a class's rows hold several scopes (which valve leaks, which piston is worn), each
+    level is fitted with one intercept per scope and condition slopes shared by them (a
+    fault's dependence on the condition is the fault's; where it sits is the scope's), and
+    the class gives one curve per scope; a scope missing at a level takes the level's mean
+    intercept there."""
     c = np.zeros((u.shape[0], 0)) if cond is None else cond
+    sc = np.zeros(u.shape[0], dtype=int) if scope is None else np.asarray(scope)
     q = c.shape[1]
     curves, dev = [], []
     for lb in np.unique(labels):
         rows = labels == lb
-        a, b = [np.zeros(u.shape[1])], [np.zeros((q, u.shape[1]))]
+        scopes = np.unique(sc[rows])
+        a = {k: [np.zeros(u.shape[1])] for k in range(scopes.size)}
+        b = [np.zeros((q, u.shape[1]))]
         for s in np.unique(severity[rows]):
             lvl = rows & (severity == s)
+            onehot = (sc[lvl][:, None] == scopes[None, :]).astype(np.float64)
+            present = onehot.sum(axis=0) > 0
+            onehot = onehot[:, present]
             varies = q > 0 and bool(np.all(np.ptp(c[lvl], axis=0) > 0.0))
-            if varies and lvl.sum() >= MIN_CONDITIONAL_ROWS:
-                design = np.hstack([np.ones((int(lvl.sum()), 1)), c[lvl]])
+            if varies and lvl.sum() >= MIN_CONDITIONAL_ROWS + onehot.shape[1] - 1:
+                design = np.hstack([onehot, c[lvl]])
                 coef = np.linalg.lstsq(design, u[lvl], rcond=None)[0]
-                a.append(coef[0])
-                b.append(coef[1:])
+                icpt, slope = coef[: onehot.shape[1]], coef[onehot.shape[1] :]
                 dev.append(u[lvl] - design @ coef)
             else:
-                med = np.median(u[lvl], axis=0)
-                a.append(med)
-                b.append(np.zeros((q, u.shape[1])))
-                dev.append(u[lvl] - med)
-        curves.append((np.asarray(a), np.asarray(b)))
+                who = np.argmax(onehot, axis=1)
+                icpt = np.array(
+                    [np.median(u[lvl][who == j], axis=0) for j in range(onehot.shape[1])]
+                )
+                slope = np.zeros((q, u.shape[1]))
+                dev.append(u[lvl] - icpt[who])
+            mean_icpt = icpt.mean(axis=0)
+            full = np.tile(mean_icpt, (scopes.size, 1))
+            full[present] = icpt
+            for k in range(scopes.size):
+                a[k].append(full[k])
+            b.append(slope)
+        for k in range(scopes.size):
+            curves.append((np.asarray(a[k]), np.asarray(b)))
     d = np.vstack(dev) if dev else np.zeros((1, u.shape[1]))
     scale = 1.4826 * np.median(np.abs(d), axis=0)  # robust standard deviation
     # no signature is known better than the healthy scatter: z ~ 1 sigma is u ~ 1/3
@@ -221,6 +242,7 @@ class SignatureNovelty(ConformalStatisticMixin, OutlierMixin, BaseEstimator):  #
         severity: Any = None,
         healthy: Any = None,
         sample_weight: Any = None,
+        scope: Any = None,
     ) -> SignatureNovelty:
         """Fit on the residual features of the library's faulty rows.
 
@@ -242,6 +264,10 @@ class SignatureNovelty(ConformalStatisticMixin, OutlierMixin, BaseEstimator):  #
             Weight of each row in the threshold (the weighted conformal quantile,
             :func:`.detect.weighted_conformal_threshold`: a class stands for the runs to come
             by its prior, not by its number of rows); ``None``: equal weights. [-]
+        scope : array-like or None
+            Where in the pump each row's fault sits (e.g. which valve leaks, which piston is
+            worn; any hashable label): a class whose rows hold several scopes gets one curve
+            per scope (:func:`_curves`); ``None``: one curve per class.
 
         Returns
         -------
@@ -289,6 +315,7 @@ class SignatureNovelty(ConformalStatisticMixin, OutlierMixin, BaseEstimator):  #
         u = _compress(x) @ self.whitening_.T
         labels = np.zeros(n, dtype=int) if y is None else np.asarray(y)
         sev = np.ones(n) if severity is None else np.asarray(severity, dtype=np.float64)
+        sc = None if scope is None else np.asarray(scope).astype(str)
         scores = np.empty(n)
         if groups is not None and len(np.unique(groups)) >= 2:
             k = min(max(int(self.n_splits), 2), len(np.unique(groups)))
@@ -296,7 +323,10 @@ class SignatureNovelty(ConformalStatisticMixin, OutlierMixin, BaseEstimator):  #
         else:
             split = KFold(min(max(int(self.n_splits), 2), n), shuffle=True, random_state=0).split(u)
         for train, test in split:
-            curves, scale = _curves(u[train], labels[train], sev[train], floor, cond[train])
+            curves, scale = _curves(
+                u[train], labels[train], sev[train], floor, cond[train],
+                None if sc is None else sc[train],
+            )  # fmt: skip
             scores[test] = _distance(u[test], curves, scale, cond[test], self.norm)
         self.calibration_scores_ = np.sort(scores)
         if sample_weight is None:
@@ -306,7 +336,7 @@ class SignatureNovelty(ConformalStatisticMixin, OutlierMixin, BaseEstimator):  #
                 scores, np.asarray(sample_weight, dtype=np.float64), float(self.novelty_rate)
             )
         self.offset_ = -self.threshold_
-        self.curves_, self.scale_ = _curves(u, labels, sev, floor, cond)
+        self.curves_, self.scale_ = _curves(u, labels, sev, floor, cond, sc)
         self.library_ = u
         return self
 

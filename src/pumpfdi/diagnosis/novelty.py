@@ -37,6 +37,11 @@ condition (``groups``), and the ``ceil((n + 1)(1 - alpha))``-th smallest, so a k
 run is called unknown with probability about ``alpha`` (for runs like the library's: at
 severities between the library's levels the curve's chords add a little distance).
 
+A fault that can sit in several places (which valve leaks, which piston is worn) can be given
+one curve per place (``scope`` in :meth:`SignatureNovelty.fit`: one intercept per place,
+condition slopes shared); the Diagnoser leaves it off (measured:
+:data:`pumpfdi.diagnosis.diagnoser.NOVELTY_BY_SCOPE`).
+
 :meth:`SignatureNovelty.nearest` returns the nearest library rows (the explanation).
 """
 

@@ -50,7 +50,7 @@ GP_NOISE_MAX = 1.0
 #: one start the aeration's fit on the rebuilt library of 2026-12-18 stopped on the plateau
 #: of a 0.1 length scale (log marginal likelihood -170.3, every prediction 0.5875 = the rows'
 #: mean severity; 8 restarts: -55.4, length 5.7); on noisy synthetic rows the single start
-#: does so in 30 of 40 draws (tests/diagnosis/test_severity.py). [-]
+#: does so in 30 of 40 draws (tests/diagnosis/test_estimators.py). [-]
 GP_RESTARTS = 8
 
 

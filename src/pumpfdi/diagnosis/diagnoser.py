@@ -698,7 +698,7 @@ class Diagnoser:
             ).fit(
                 np.hstack([z, self._conditions(t)])[faulty], labels[faulty],
                 groups=groups[faulty], severity=sev1[faulty],
-                sample_weight=self._class_weights(labels)[faulty],
+                sample_weight=weight[faulty],
                 scope=self._scopes(t)[faulty] if NOVELTY_BY_SCOPE else None,
                 healthy=(None if self.z_calibration_ is None
                          else np.nan_to_num(self.z_calibration_[:, idx], nan=0.0)),

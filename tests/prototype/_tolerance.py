@@ -57,8 +57,13 @@ def run_case(case: Case, rtol: float | None) -> pumpfdi.Run:
     pump = pumpfdi.load_pump(case.pump)
     if case.overrides:
         pump = pump.with_overrides(dict(case.overrides))
-    # the reference keeps the purely absolute pressure tolerance (no chamber-difference term)
-    solver = DEFAULT if rtol is None else SolverSettings(rtol=rtol, chamber_difference_factor=0.0)
+    # the reference keeps the purely absolute pressure tolerance (no chamber-difference or
+    # flow-referred term)
+    solver = (
+        DEFAULT
+        if rtol is None
+        else SolverSettings(rtol=rtol, chamber_difference_factor=0.0, chamber_flow_factor=0.0)
+    )
     return simulate_faulted(
         pump, case.profile, faults=list(case.faults), sensors="ideal", solver=solver,
         **dict(case.kwargs),

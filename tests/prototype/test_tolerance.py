@@ -65,6 +65,20 @@ CASES = [
             ("duration_s", 0.5),
         ),
     ),
+    # the flow-referred chamber scale without the sealed chambers' distance bound (only half
+    # the port difference) put swash-9-71cc's q_b_ripple at 0.18738 vs 0.19141 (1.05 of
+    # allowed); with the bound it passes (benchmarks/RESULTS.md "Branch rtf5")
+    Case(
+        "swash-9-71cc 30 MPa",
+        pump="swash-9-71cc",
+        profile="constant",
+        kwargs=(
+            ("speed_rad_s", 1500 * RPM),
+            ("p_a_pa", 300e5),
+            ("p_b_pa", 2e5),
+            ("duration_s", 0.5),
+        ),
+    ),
 ]
 
 

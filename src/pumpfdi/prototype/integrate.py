@@ -35,8 +35,9 @@ from typing import Final, NamedTuple
 import numpy as np
 from numba import njit
 
+from pumpfdi.prototype import layout as L
 from pumpfdi.prototype.layout import N_OUT, CompiledModel
-from pumpfdi.prototype.rhs import evaluate
+from pumpfdi.prototype.rhs import chamber_capacitances, evaluate
 
 # ROS34PW2 coefficients in the classical form [1] (alpha_ij, gamma_ij, b, b_hat).
 _GAMMA: Final = 4.3586652150845900e-01
@@ -123,6 +124,7 @@ class Stepper(NamedTuple):
     limits: np.ndarray
     diff_ref: np.ndarray
     diff_rtol: np.ndarray
+    flow_rtol: np.ndarray
 
 
 def stepper(
@@ -134,15 +136,20 @@ def stepper(
     limits: np.ndarray,
     diff_ref: np.ndarray | None = None,
     diff_rtol: np.ndarray | None = None,
+    flow_rtol: np.ndarray | None = None,
 ) -> Stepper:
     """A :class:`Stepper` with the ROS34PW2 coefficients of this module (no difference
-    tolerance unless ``diff_ref`` and ``diff_rtol`` are given)."""
+    tolerance unless ``diff_ref`` and ``diff_rtol`` are given, no flow-referred chamber
+    tolerance unless ``flow_rtol`` is)."""
     if diff_ref is None or diff_rtol is None:
         diff_ref = np.full((rtol.size, 2), -1, dtype=np.int64)
         diff_rtol = np.zeros(rtol.size)
+    if flow_rtol is None:
+        flow_rtol = np.zeros(rtol.size)
     return Stepper(rtol, atol, float(h_max), float(max_angle_step), kinks, TA, TC, TM, TE,
                    STAGE_T, float(GAMMA), limits, np.ascontiguousarray(diff_ref, np.int64),
-                   np.ascontiguousarray(diff_rtol, np.float64))  # fmt: skip
+                   np.ascontiguousarray(diff_rtol, np.float64),
+                   np.ascontiguousarray(flow_rtol, np.float64))  # fmt: skip
 
 
 @njit(cache=True)
@@ -317,6 +324,35 @@ def _to_next_kink(theta: float, om: float, kinks: np.ndarray) -> float:
     return float(x + two_pi - kinks[k - 1] + eps)
 
 
+@njit(cache=True, inline="always")
+def _flow_scale(
+    frtol: float, qref: float, jii: float, cap: float, dist: float, groove: float, om: float
+) -> float:
+    """Flow-referred error scale of a chamber pressure (benchmarks/RESULTS.md "Branch rtf5").
+
+    A chamber's pressure error ``e`` changes the flow it drives through its openings by
+    ``g e``, ``g = |J_ii| C`` (``C = V / K_e``, ``J_ii`` its diagonal Jacobian entry: the
+    linearised conductance of its slot, groove and gap over its capacitance); that flow error
+    is held to ``frtol`` times ``qref``, one piston's peak displacement flow ``A_p a |omega|``:
+    ``frtol qref / g``. That alone would loosen a sealed chamber without bound (``g -> 0``:
+    only the gap), whose error is not driven off but carried into the next port (Branch rtf4,
+    item 2; with no such bound the sweep put swash-9-71cc 30 MPa outside), so the scale is at
+    most the end-state distance bound ``dist`` (``chamber_difference_factor x rtol`` x the
+    distance to the nearer port) times ``1 + |J_ii| T_g``: the fraction of the error the
+    chamber's opening damps before it opens further, over ``T_g = groove / |omega|``, the time
+    of one relief-groove passage. (Assumed: that the carried error decays over at most one
+    groove passage; the window is the geometry's, no pump-specific constant; measured by the
+    tolerance sweep only.) The result is never below the distance term (the caller takes the
+    larger). [Pa]
+    """
+    g = jii * cap
+    tg = groove / om if om > 0.0 else 0.0
+    bound = dist * (1.0 + jii * tg)
+    if g <= 0.0:
+        return dist
+    return min(frtol * qref / g, bound)
+
+
 @njit(cache=True)
 def integrate(
     t0: float,
@@ -358,6 +394,9 @@ def integrate(
     limits = cfg.limits
     diff_ref = cfg.diff_ref
     diff_rtol = cfg.diff_rtol
+    flow_rtol = cfg.flow_rtol
+    use_flow = flow_rtol.size > 0 and flow_rtol.max() > 0.0
+    groove = model.prm[L.GROOVE_ANG]
     clr = model.clr
     ns = y.size
     s = coef_m.size
@@ -388,8 +427,10 @@ def integrate(
     dummy = np.empty(0)
     out = np.empty(N_OUT)
     t = t0
+    capn = np.zeros(nc)  # chamber capacitances at the step's start (flow-referred scale)
     evaluate(t, y, model, fprev, jac, dummy, True)
     stats[2] += 1
+    qref = chamber_capacitances(t, y, model, capn) if use_flow else 0.0
     f0[:] = fprev
     for i in range(ns):
         snow[i] = abs(jac[i, i])
@@ -500,7 +541,12 @@ def integrate(
                     r1 = diff_ref[i, 1]
                     d1 = min(abs(yn - ynew[r0]), abs(yn - ynew[r1]),
                              0.5 * abs(ynew[r0] - ynew[r1]))  # fmt: skip
-                    sc += diff_rtol[i] * d1 / (1.0 + snow[i] * hh)
+                    dterm = diff_rtol[i] * d1 / (1.0 + snow[i] * hh)
+                    if flow_rtol[i] > 0.0:
+                        dterm = max(dterm, _flow_scale(flow_rtol[i], qref, snow[i],
+                                                       capn[i - L.P0], diff_rtol[i] * d1,
+                                                       groove, om))  # fmt: skip
+                    sc += dterm
                 ri = (ei / sc) ** 2
                 err += ri
                 if ri > emax:
@@ -534,6 +580,8 @@ def integrate(
                 hh = hh * min(0.9, max(0.1, fac))
         evaluate(t, y, model, f0, jac, dummy, True)
         stats[2] += 1
+        if use_flow:
+            qref = chamber_capacitances(t, y, model, capn)
         for i in range(ns):
             snow[i] = abs(jac[i, i])
         for i in range(ns):

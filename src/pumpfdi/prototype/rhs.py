@@ -1350,3 +1350,27 @@ def _bearing(om: float, nu: float, fr: float, fa: float, prm: np.ndarray) -> flo
         prm[L.EPS_OM],
     )
     return torque
+
+
+@njit(cache=True)
+def chamber_capacitances(t: float, y: np.ndarray, model: CompiledModel, cap: np.ndarray) -> float:
+    """Capacitance ``V / K_e`` of each chamber at state ``y`` into ``cap`` (the law of
+    :func:`_chamber_pressures`), and one piston's peak displacement flow at the shaft speed,
+    ``A_p a |omega|``, as the return value: the two scales of the integrator's flow-referred
+    chamber tolerance (:func:`pumpfdi.prototype.integrate.integrate`). [m3/Pa], [m3/s]"""
+    prm = model.prm
+    n = model.clr.size
+    temp, _ = profile_at(model.pt, model.pv, t, L.C_TEMP)
+    if model.drive == L.DRIVE_TORQUE:
+        om = y[L.OM]
+    else:
+        om, _ = profile_at(model.pt, model.pv, t, L.C_SPEED)
+    k0t = bulk_modulus_at_temperature_pa(temp, prm[L.BETA_L], prm[L.BETA_TC], prm[L.T_REF])
+    ap = prm[L.A_P]
+    a = prm[L.STROKE]
+    step = TWO_PI / n
+    for i in range(n):
+        vol = prm[L.V_DEAD] + ap * a * (1.0 + math.cos(y[L.TH] + step * i))
+        cap[i] = vol / _beta(y[L.P0 + i], k0t, prm)
+    q: float = ap * a * abs(om)
+    return q

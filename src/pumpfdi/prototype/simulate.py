@@ -64,6 +64,10 @@ PRESSURE_SCALE_FRACTION: Final = 0.1
 PRESSURE_SCALE_OUTCOME_PA: Final = 3e5
 #: Default ``chamber_difference_factor`` (see :class:`SolverSettings`). [-]
 CHAMBER_DIFFERENCE_FACTOR: Final = 30.0
+#: Default ``chamber_flow_factor`` (see :class:`SolverSettings`): the flow a chamber's
+#: pressure error drives is held to ``rtol`` of one piston's peak displacement flow, the
+#: same relative tolerance as every other state (no pump-specific constant). [-]
+CHAMBER_FLOW_FACTOR: Final = 1.0
 _CHUNK_S: Final = 0.02
 
 
@@ -101,6 +105,14 @@ class SolverSettings:
     to the flow accuracy its 10-100 bar difference needs rather than to 100 Pa, which set
     the step count (benchmarks/RESULTS.md, "Real-time factor").
 
+    Where a chamber is connected but not yet stiff (the end of a groove passage, 1 bar from
+    the port), that bound is looser still: its error scale may grow to the pressure error
+    whose flow through its openings, ``|J_ii| V / K_e`` times the error, is
+    ``chamber_flow_factor x rtol`` of one piston's peak displacement flow, but at most the
+    distance bound times ``1 + |J_ii| T_g`` (``T_g`` the time of one groove passage): a
+    sealed chamber keeps the distance bound, its error is carried into the next port
+    (``integrate._flow_scale``; benchmarks/RESULTS.md, "Branch rtf5").
+
     Attributes
     ----------
     rtol : float
@@ -128,6 +140,13 @@ class SolverSettings:
         moved pre-flight indicators by up to 1.3 healthy seed-sigmas from the rtol 1e-6
         reference, with ``PRESSURE_SCALE_OUTCOME_PA`` = 3e5 Pa by at most 0.4 (made the default
         together with a rebuild of the libraries, "Solver defaults of 2026-12-18"). [-]
+    chamber_flow_factor : float
+        Relative tolerance, in units of ``rtol``, on the flow a chamber's pressure error drives
+        through its openings, against one piston's peak displacement flow ``A_p a |omega|``;
+        acts only together with ``chamber_difference_factor`` (bounded by its distance term
+        times ``1 + |J_ii| T_g``); 0 turns it off. The default 1: 10 % fewer right-hand-side
+        calls on the RTF case, 0 of 27 sweep cases outside 2 % (benchmarks/RESULTS.md, "Branch
+        rtf5"). [-]
     """
 
     rtol: float = 1e-4
@@ -137,6 +156,7 @@ class SolverSettings:
     max_steps_per_s: float = 5e6
     envelope_factor: float = 2.0
     chamber_difference_factor: float = CHAMBER_DIFFERENCE_FACTOR
+    chamber_flow_factor: float = CHAMBER_FLOW_FACTOR
 
     def __post_init__(self) -> None:
         checks = {
@@ -151,6 +171,7 @@ class SolverSettings:
             "max_steps_per_s": (self.max_steps_per_s, 1e3, 1e10),
             "envelope_factor": (self.envelope_factor, 1.0, 100.0),
             "chamber_difference_factor": (self.chamber_difference_factor, 0.0, 1e4),
+            "chamber_flow_factor": (self.chamber_flow_factor, 0.0, 1e4),
         }
         for name, (value, lo, hi) in checks.items():
             if not (math.isfinite(value) and lo <= value <= hi):
@@ -248,6 +269,13 @@ class SolverSettings:
         ref[L.P0 : L.P0 + n, 1] = i_pb
         rel[L.P0 : L.P0 + n] = self.chamber_difference_factor * self.rtol
         return ref, rel
+
+    def flow_tolerances(self, n: int) -> np.ndarray:
+        """Relative tolerance, per state, of the flow a chamber's pressure error drives
+        against the pump's mean displacement flow (0 elsewhere). [-]"""
+        rel = np.zeros(L.n_states(n))
+        rel[L.P0 : L.P0 + n] = self.chamber_flow_factor * self.rtol
+        return rel
 
     def atol(self, n: int) -> np.ndarray:
         """Absolute tolerance per state (SI). [state units]"""
@@ -603,7 +631,7 @@ def _integrate(
     max_angle = settings.max_port_fraction * pump.geometry.port_width_rad
     diff_ref, diff_rtol = settings.difference_tolerances(n)
     cfg = ig.stepper(rtol, atol, settings.max_step_s, max_angle, kinks, limits, diff_ref,
-                     diff_rtol)  # fmt: skip
+                     diff_rtol, settings.flow_tolerances(n))  # fmt: skip
     # sample 0: the initial state
     from pumpfdi.prototype.rhs import evaluate
 

@@ -11,7 +11,9 @@ quantisation step, all in the channel's SI unit. Noise is drawn from a
 noise-free signals are kept as the Run's ``truth``.
 
 Default specifications (``typical``) follow transducers of the seeds' test rigs: pressure
-0.3 % FS accuracy over 0-400 bar (``000`` Table 3, taken as 3 sigma), flow 0.5 % FS over
+0.3 % FS accuracy (``000`` Table 3, taken as 3 sigma) over a range sized to the line, as that
+rig sizes its outlet sensor 0-400 bar and its inlet sensor 0-10 bar: the power lines 0-400 bar,
+the charge side (accumulator and case, at the 50 bar charge) 0-100 bar, flow 0.5 % FS over
 40 L/min (``002`` sec. 6, flowmeter precision grade), 16-bit resolution; torque 0.1 % of a
 10 N m sensor; speed and angle from a 4096-count motor resolver; fluid temperature 0.1 K.
 Chamber pressures are virtual sensors of the model (noise-free).
@@ -54,7 +56,14 @@ class SensorSpec:
     sample_rate_hz: float = 0.0
 
 
-_P_FS: Final = 400e5  # 0-400 bar transducer (000 Table 3)
+_P_FS: Final = 400e5  # power lines: 0-400 bar transducer (000 Table 3, outlet sensor)
+#: Charge side (accumulator, case): the same class of transducer sized to the 50 bar charge
+#: circuit, 0-100 bar, as 000 Table 3 sizes its inlet sensor (0-10 bar) to the inlet. Assumed
+#: range: the next standard range above the charge pressure's 47-53 bar and the relief valves'
+#: venting into it. It sets how small an accumulator pre-charge loss a pre-flight check sees:
+#: a 0.25 loss is about 15 healthy seed sigmas of ``p_acc_rms_pa`` on it and 3 on a 0-400 bar
+#: sensor (docs/diagnosis.md, "Observability").
+_P_CHARGE_FS: Final = 100e5
 _Q_FS: Final = 40e-3 / 60.0  # 40 L/min (003 sec. II duty)
 _ENC: Final = 2.0 * math.pi / 4096.0
 
@@ -64,8 +73,8 @@ TYPICAL: Final[dict[str, SensorSpec]] = {
     "shaft_speed_rad_s": SensorSpec(noise_std=0.5, resolution=0.01),
     "p_a_pa": SensorSpec(noise_std=0.001 * _P_FS, resolution=_P_FS / 65536.0),
     "p_b_pa": SensorSpec(noise_std=0.001 * _P_FS, resolution=_P_FS / 65536.0),
-    "p_acc_pa": SensorSpec(noise_std=0.001 * _P_FS, resolution=_P_FS / 65536.0),
-    "p_case_pa": SensorSpec(noise_std=0.001 * _P_FS, resolution=_P_FS / 65536.0),
+    "p_acc_pa": SensorSpec(noise_std=0.001 * _P_CHARGE_FS, resolution=_P_CHARGE_FS / 65536.0),
+    "p_case_pa": SensorSpec(noise_std=0.001 * _P_CHARGE_FS, resolution=_P_CHARGE_FS / 65536.0),
     "q_a_m3_s": SensorSpec(noise_std=0.005 * _Q_FS / 3.0, resolution=_Q_FS / 65536.0),
     "q_b_m3_s": SensorSpec(noise_std=0.005 * _Q_FS / 3.0, resolution=_Q_FS / 65536.0),
     "q_drain_m3_s": SensorSpec(noise_std=0.005 * _Q_FS / 30.0, resolution=_Q_FS / 655360.0),

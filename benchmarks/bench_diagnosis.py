@@ -21,6 +21,8 @@ Reported (markdown on stdout, ``--markdown`` writes it too):
 - the detection limits of the single faults (``Diagnoser.detection_limits``);
 - ``--healthy-set``: the false alarms on further healthy runs (a set no setting was tuned
   on), split at 55 degC;
+- ``--novelty-from-grid``: the novelty threshold from the grid rows' cross-fitted scores
+  (``diagnoser.NOVELTY_FROM_CALIBRATION`` off, the fit cached apart);
 - ``--glr-variant``: the GLR's per-class standardisation and whitening
   (``diagnoser.GLR_PER_CLASS``, ``GLR_COVARIANCE``) set for this run only, the fit cached
   apart (a variant measured against the shipped setting, same library and campaign);
@@ -278,6 +280,12 @@ def main(argv: list[str] | None = None) -> int:
         help="further healthy runs (heldout_campaign rows): false alarms only",
     )
     ap.add_argument("--glr-variant", help="PER_CLASS,COVARIANCE of the GLR for this run")
+    ap.add_argument(
+        "--novelty-from-grid",
+        action="store_true",
+        help="novelty threshold from the grid rows' cross-fitted scores, not the faulty "
+        "calibration runs (diagnoser.NOVELTY_FROM_CALIBRATION off for this run)",
+    )
     args = ap.parse_args(argv)
     import pumpfdi
     from pumpfdi.diagnosis.api import DiagnosisOptions, fitted
@@ -297,6 +305,15 @@ def main(argv: list[str] | None = None) -> int:
         # the fit cache is keyed by the code, not these constants: a variant caches apart
         os.environ["PUMPFDI_CACHE_DIR"] = str(_cache_dir() / f"glr-{per_class}-{cov}")
         variant = f" (GLR variant per_class={per_class}, covariance={cov})"
+    if args.novelty_from_grid:
+        import os
+
+        from pumpfdi.diagnosis import diagnoser
+        from pumpfdi.diagnosis.api import _cache_dir
+
+        diagnoser.NOVELTY_FROM_CALIBRATION = False  # type: ignore[misc]
+        os.environ["PUMPFDI_CACHE_DIR"] = str(_cache_dir() / "novelty-from-grid")
+        variant += " (novelty threshold from the grid rows)"
 
     if not args.heldout.is_file():
         sys.path.insert(0, str(HERE))

@@ -275,6 +275,43 @@ def test_calibration_runs_set_the_detector_and_nothing_else(tiny, tmp_path: Path
     assert f.state == "faulty"
 
 
+def test_faulty_calibration_runs_set_the_novelty_threshold_and_nothing_else(
+    tiny, tmp_path: Path
+) -> None:
+    # a design's `calibration_faulty` runs (known faults between the grid's severities) set
+    # only the novelty's conformal threshold: the curves, classifier, severity fits and the
+    # detector see the grid rows alone
+    from pumpfdi.diagnosis.api import fitted
+    from pumpfdi.diagnosis.diagnoser import HEALTHY, faulty_calibration_rows, row_labels
+    from pumpfdi.diagnosis.features import feature_blocks
+    from pumpfdi.signatures.build import build_library
+    from pumpfdi.signatures.sweep import SweepDesign
+
+    lib = tmp_path / "lib"
+    shutil.copytree(tiny.lib, lib)
+    design = SweepDesign.from_dict(pumpfdi.open_library(tiny.lib).manifest["design"])
+    with_cal = SweepDesign.from_dict({**design.to_dict(), "calibration_faulty": 9})
+    report = build_library(with_cal, lib, workers=2, progress=False, feature_hooks=feature_blocks())
+    assert report.complete and report.ran == 9  # the grid's 42 cases were not run again
+    library = pumpfdi.open_library(lib)
+    t = library.table
+    cal = faulty_calibration_rows(t, row_labels(t))
+    assert cal.sum() == 9 and (row_labels(t)[cal] != HEALTHY).all()
+    m = fitted(library, tiny.options)
+    plain = fitted(pumpfdi.open_library(tiny.lib), tiny.options)
+    assert m.z_cal_faulty_ is not None and m.z_cal_faulty_.shape == (9, len(m.candidates_))
+    assert len(m.table_) == len(t) - 9
+    models, before = m.submodel(tuple(m.features_)), plain.submodel(tuple(plain.features_))
+    nov = models.novelty
+    idx = [m.candidates_.index(c) for c in models.columns]
+    scores = nov.novelty_score(np.hstack([m.z_cal_faulty_[:, idx], m.cond_cal_faulty_]))
+    # the conformal 90 % quantile of 9 calibration rows is their largest score
+    assert nov.calibration_scores_.size == 9 and nov.threshold_ == pytest.approx(scores.max())
+    assert nov.threshold_ != pytest.approx(before.novelty.threshold_)
+    np.testing.assert_allclose(nov.curves_[0][0], before.novelty.curves_[0][0])  # same curves
+    assert models.detector.threshold_ == pytest.approx(before.detector.threshold_)
+
+
 def test_pair_prior_weighs_each_pair_class_against_a_single_fault_class() -> None:
     # the isolation's row weights: a pair class's rows together weigh pair_prior x the mean
     # row count of a single-fault class, whatever the library's design gave it

@@ -430,3 +430,40 @@ def test_weighted_conformal_threshold_reduces_to_the_plain_one_and_follows_the_w
         weighted_conformal_threshold(s, -w, 0.02)
     with pytest.raises(ValueError, match="more calibration rows"):
         weighted_conformal_threshold(np.arange(10.0), np.ones(10), 0.01)
+
+
+def test_novelty_recalibrated_on_runs_like_the_diagnosed_ones_holds_its_rate() -> None:
+    # split conformal for the novelty: curves fitted on library rows unlike the runs to come
+    # (here half their scatter, as grid rows on the curves' nodes are tighter about them than
+    # runs between the nodes), the threshold from held-apart known runs like them. Without it,
+    # known runs are called unknown far above the rate; with it, the rate is back at 2 %
+    # (20 draws of 300 calibration rows, 2000 fresh known runs each)
+    rng = np.random.default_rng(14)
+
+    def runs(sev: np.ndarray, noise: float) -> np.ndarray:
+        x = noise * rng.standard_normal((sev.size, 3))
+        x[:, 0] += 20.0 * sev
+        x[:, 1] += 16.0 * sev**3
+        return x
+
+    levels = np.repeat([0.2, 0.45, 0.7, 1.0], 60)
+    labels = np.full(levels.size, "a")
+    plain, split = [], []
+    for _ in range(20):
+        nov = SignatureNovelty(novelty_rate=0.02).fit(
+            runs(levels, 0.5), labels, groups=np.arange(levels.size) % 10, severity=levels
+        )
+        fresh = runs(rng.uniform(0.2, 1.0, 2000), 1.0)
+        plain.append(float(np.mean(nov.predict(fresh) == -1)))
+        nov.recalibrate(runs(rng.uniform(0.2, 1.0, 300), 1.0))
+        split.append(float(np.mean(nov.predict(fresh) == -1)))
+        assert nov.calibration_scores_.size == 300
+    assert np.mean(plain) > 0.2
+    assert 0.012 < np.mean(split) < 0.028
+    # weighted: a far row of negligible weight leaves the quantile, of a large weight sets it
+    cal = runs(rng.uniform(0.2, 1.0, 300), 1.0)
+    t0 = nov.recalibrate(cal, sample_weight=np.ones(300)).threshold_
+    far = np.vstack([cal, [[100.0, 0.0, 0.0]]])
+    assert nov.recalibrate(far, sample_weight=np.r_[np.ones(300), 1e-9]).threshold_ == t0
+    top = nov.recalibrate(far, sample_weight=np.r_[np.ones(300), 30.0]).threshold_
+    assert top == pytest.approx(nov.novelty_score(far[-1:])[0])

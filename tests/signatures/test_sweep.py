@@ -219,3 +219,53 @@ def test_calibration_healthy_runs_lie_between_the_grid_levels(tmp_path: Path) ->
         load_design(toml)
     with pytest.raises(ConfigError, match=r"sweep\.calibration_healthy: -1 must be"):
         SweepDesign(calibration_healthy=-1)
+
+
+def test_calibration_faulty_runs_lie_between_the_grid_levels_and_severities(
+    tmp_path: Path,
+) -> None:
+    # issue 8: known faults (singles and pairs) at conditions and severities drawn between the
+    # grid's, on which a novelty threshold is set; the grid and the healthy calibration runs
+    # keep their cases and keys
+    from pumpfdi.signatures.sweep import CALIBRATION_FAULTY_SEED0, calibration_faulty_cases
+
+    grid = dict(
+        faults=("fluid_aeration", "bearing_degradation", "pressure_sensor_bias"),
+        severities=(0.2, 0.6, 1.0), seeds=(0,), pairs=True, calibration_healthy=5,
+        conditions=tuple({"temp_k": t, "charge_pa": 50e5} for t in (303.15, 353.15)),
+        scopes={"bearing_degradation": ({"bearing": 0},), "pressure_sensor_bias": (
+            {"channel": "p_a_pa"}, {"channel": "p_b_pa"})},
+    )  # fmt: skip
+    base = SweepDesign(**grid)
+    design = SweepDesign(**grid, calibration_faulty=400)
+    got = cases(design, FAULTS)
+    assert got[: len(cases(base, FAULTS))] == cases(base, FAULTS)
+    cal = got[len(cases(base, FAULTS)) :]
+    assert cal == calibration_faulty_cases(design, design.faults)  # a fixed draw
+    assert [c.condition_id for c in cal] == [f"kf{i}" for i in range(400)]
+    seed0 = CALIBRATION_FAULTY_SEED0
+    assert [c.seed for c in cal] == list(range(seed0, seed0 + 400))
+    n_faults = np.array([len(c.faults) for c in cal])
+    assert set(n_faults) == {1, 2} and 0.4 < np.mean(n_faults == 2) < 0.6  # even odds
+    sev = np.array([s for c in cal for _, s in c.faults])
+    assert sev.min() >= 0.2 and sev.max() <= 1.0 and sev.min() < 0.23 and sev.max() > 0.97
+    assert not np.isin(np.round(sev, 9), [0.2, 0.6, 1.0]).any()  # between the levels
+    assert all(len({f for f, _ in c.faults}) == len(c.faults) for c in cal)  # two different
+    t = np.array([c.condition["temp_k"] for c in cal])
+    assert 303.15 < t.min() < 306 and 350 < t.max() < 353.15
+    assert all(c.condition["charge_pa"] == 50e5 for c in cal)
+    biased = [c for c in cal if "pressure_sensor_bias" in dict(c.faults)]
+    channels = {c.scope_of("pressure_sensor_bias")["channel"] for c in biased}
+    assert channels == {"p_a_pa", "p_b_pa"}  # scope variants drawn from the design's
+    assert all(not c.scope_of("fluid_aeration") for c in cal)  # no variants: none set
+    assert {c.fault_mode for c in cal if len(c.faults) == 1} == set(design.faults)
+    # the manifest and TOML forms, and the errors
+    assert SweepDesign.from_dict(design.to_dict()) == design
+    assert "calibration_faulty" not in base.to_dict()
+    toml = tmp_path / "d.toml"
+    toml.write_text("[sweep]\ncalibration_faulty = 7\n")
+    assert load_design(toml).calibration_faulty == 7
+    with pytest.raises(ConfigError, match=r"sweep\.calibration_faulty: -1 must be"):
+        SweepDesign(calibration_faulty=-1)
+    with pytest.raises(ConfigError, match=r"sweep\.calibration_faulty: needs a severity > 0"):
+        SweepDesign(severities=(0.0,), calibration_faulty=3)

@@ -71,7 +71,7 @@ from pumpfdi.errors import InputError
 FloatArray = npt.NDArray[np.float64]
 
 #: Version of the diagnosis models (enters the provenance and the fit cache key).
-MODEL_VERSION: Final = "1.7.1"  # severity: GP restarts, noise up to the whole variance
+MODEL_VERSION: Final = "1.8.0"  # novelty threshold from faulty calibration runs
 #: Condition columns, in order, when present and varying in the library's healthy rows.
 CONDITION_COLUMNS: Final = ("temp_mean_k", "cond_charge_pa", "speed_mean_rad_s")
 #: Indicator columns that describe the test, not the pump's health.
@@ -146,6 +146,22 @@ NOVELTY_NORM: Final = "max"
 #: smaller, which moves the false "unknown" calls to the faults that have one place); the
 #: left-out faults' novelty unchanged on all three.
 NOVELTY_BY_SCOPE: Final = False
+#: Whether the novelty threshold is the split-conformal quantile of the library's faulty
+#: calibration runs (:func:`faulty_calibration_rows`, a design's ``calibration_faulty``)
+#: instead of the cross-fitted scores of its grid rows, when the library has enough of them.
+#: The grid rows sit on the curves' severity nodes; a diagnosed pump's fault lies between
+#: them, and 2-3 % of known single faults were called unknown at a nominal 2 % (model 1.7.1,
+#: benchmarks/RESULTS.md "Rebuild after rtf4").
+NOVELTY_FROM_CALIBRATION: Final = True
+#: Which faulty calibration runs set the novelty threshold: ``"single"`` (single faults only:
+#: a known single fault is called unknown at the novelty rate) or ``"all"`` (single faults
+#: and pairs, weighted like the isolation). Measured on the dev campaign 20261231
+#: (benchmarks/RESULTS.md "Charge-side sensors ... model 1.8.0"): the pairs at independently
+#: drawn severities lie far from the three pair curves of the grid (0.5/0.5, 0.25/0.75,
+#: 0.75/0.25), so with them the threshold rose until a left-out fault was flagged unknown in
+#: 49 % of its runs (98.8 % with the grid's threshold); with the single faults, 99.3 %, and
+#: known single faults >= 0.25 isolated 98.6 % (grid: 97.2 %).
+NOVELTY_CALIBRATION_KINDS: Final = "single"
 #: Prior probability of each fault pair relative to each single fault in the isolation
 #: classifier (the rows of a class are weighted so that the library's design - how many rows a
 #: pair has - does not set it). Assumed 0.35: two independent faults are rarer than one (for
@@ -375,6 +391,30 @@ def calibration_rows(t: pd.DataFrame, labels: npt.NDArray[np.str_]) -> npt.NDArr
     return out
 
 
+def faulty_calibration_rows(t: pd.DataFrame, labels: npt.NDArray[np.str_]) -> npt.NDArray[np.bool_]:
+    """The library's faulty calibration cases: known faults between its grid points.
+
+    Built by a design's ``calibration_faulty``
+    (:func:`pumpfdi.signatures.sweep.calibration_faulty_cases`: condition id ``kf<i>``, seed
+    from ``CALIBRATION_FAULTY_SEED0``; single faults and pairs at severities and conditions
+    drawn between the grid's). They are kept out of every fit and set only the novelty's
+    conformal threshold (:meth:`.novelty.SignatureNovelty.recalibrate`,
+    :data:`NOVELTY_FROM_CALIBRATION`).
+    """
+    from pumpfdi.signatures.sweep import CALIBRATION_FAULTY_PREFIX, CALIBRATION_FAULTY_SEED0
+
+    if "condition_id" not in t or "seed" not in t:
+        return np.zeros(len(t), dtype=bool)
+    cid = t["condition_id"].astype(str)
+    seed = pd.to_numeric(t["seed"], errors="coerce").fillna(-1).to_numpy()
+    out: npt.NDArray[np.bool_] = (
+        cid.str.match(rf"^{CALIBRATION_FAULTY_PREFIX}\d+$").to_numpy()
+        & (seed >= CALIBRATION_FAULTY_SEED0)
+        & (labels != HEALTHY)
+    )
+    return out
+
+
 @dataclass
 class Diagnoser:
     """Fit once per library; diagnose rows measured like the library's.
@@ -417,6 +457,9 @@ class Diagnoser:
     labels_: npt.NDArray[np.str_] | None = None
     z_: FloatArray | None = None
     z_calibration_: FloatArray | None = None
+    z_cal_faulty_: FloatArray | None = None
+    cond_cal_faulty_: FloatArray | None = None
+    labels_cal_faulty_: npt.NDArray[np.str_] | None = None
     sensitivity_: pd.Series | None = None
     surrogate_bias_: pd.Series | None = None
     surrogate_z_std_: pd.Series | None = None
@@ -453,7 +496,10 @@ class Diagnoser:
             t, labels = t[~drop].reset_index(drop=True), labels[~drop]
         cal = calibration_rows(t, labels)
         cal_table = t[cal].reset_index(drop=True)
-        t, labels = t[~cal].reset_index(drop=True), labels[~cal]
+        cal_f = faulty_calibration_rows(t, labels)
+        cal_f_table, self.labels_cal_faulty_ = t[cal_f].reset_index(drop=True), labels[cal_f]
+        keep = ~(cal | cal_f)
+        t, labels = t[keep].reset_index(drop=True), labels[keep]
         healthy = labels == HEALTHY
         need = math.ceil(1.0 / self.false_alarm_rate - 1.0)
         if healthy.sum() < need:
@@ -514,6 +560,12 @@ class Diagnoser:
             self.z_calibration_ = self.residuals_.transform(
                 cal_table.reindex(columns=cols).to_numpy(dtype=float)
             )
+        self.z_cal_faulty_ = self.cond_cal_faulty_ = None
+        if len(cal_f_table) >= need_f:  # enough off-grid faulty runs for the novelty threshold
+            self.z_cal_faulty_ = self.residuals_.transform(
+                cal_f_table.reindex(columns=cols).to_numpy(dtype=float)
+            )
+            self.cond_cal_faulty_ = self._conditions(cal_f_table)
         # sensitivity against the healthy rows' actual out-of-condition spread (the 95 %
         # quantile of |z| over 1.96, at least 1): a heavy-tailed indicator counts for less
         with quiet_nan():
@@ -703,6 +755,16 @@ class Diagnoser:
                 healthy=(None if self.z_calibration_ is None
                          else np.nan_to_num(self.z_calibration_[:, idx], nan=0.0)),
             )  # fmt: skip
+            zf, cf, lf = self.z_cal_faulty_, self.cond_cal_faulty_, self.labels_cal_faulty_
+            if NOVELTY_CALIBRATION_KINDS == "single" and lf is not None:
+                one = np.array([len(faults_of(lb)) == 1 for lb in lf], dtype=bool)
+                zf, cf, lf = (None, None, None) if zf is None or cf is None else (
+                    zf[one], cf[one], lf[one])  # fmt: skip
+            if NOVELTY_FROM_CALIBRATION and zf is not None and cf is not None and lf is not None:
+                # split conformal: the threshold from known faults between the grid's
+                # severities and conditions, scored against the curves of every grid row
+                novelty.recalibrate(np.hstack([zf[:, idx], cf]),
+                                    sample_weight=self._class_weights(lf))  # fmt: skip
         models = _Models(list(columns), detector, det_clf, cal_d2, cal_c, p_threshold, clf,
                          severity, pair_extra, novelty, glr,
                          fault_groups, confusion)  # fmt: skip

@@ -345,6 +345,42 @@ class SignatureNovelty(ConformalStatisticMixin, OutlierMixin, BaseEstimator):  #
         self.library_ = u
         return self
 
+    def recalibrate(self, X: Any, sample_weight: Any = None) -> SignatureNovelty:
+        """Split-conformal threshold from known-fault rows held apart from the curves.
+
+        The curves, whitening and scale stay as fitted; the threshold becomes the (weighted)
+        conformal ``1 - novelty_rate`` quantile of the rows' scores (``calibration_scores_``
+        their sorted scores). For a new run of a library fault exchangeable with these rows
+        the probability of calling it unknown is at most ``novelty_rate`` (Vovk et al. 2005,
+        ch. 4), whatever rows the curves came from: the shipped diagnosis library fits the
+        curves on its grid of severities and conditions and calibrates on faulty runs drawn
+        between them (:func:`pumpfdi.diagnosis.diagnoser.faulty_calibration_rows`), where
+        the cross-fitted scores of the grid's own rows sit on the curves' nodes.
+
+        Parameters
+        ----------
+        X : array-like of shape (n_samples, n_features + n_conditions)
+            Residual features and conditions of faulty calibration rows, as in :meth:`fit`.
+        sample_weight : array-like or None
+            Weight of each row in the quantile (a class's prior over its number of rows);
+            ``None``: equal weights. [-]
+
+        Returns
+        -------
+        SignatureNovelty
+            ``self``.
+        """
+        scores = self.novelty_score(X)
+        self.calibration_scores_ = np.sort(scores)
+        if sample_weight is None:
+            self.threshold_ = conformal_threshold(scores, float(self.novelty_rate))
+        else:
+            self.threshold_ = weighted_conformal_threshold(
+                scores, np.asarray(sample_weight, dtype=np.float64), float(self.novelty_rate)
+            )
+        self.offset_ = -self.threshold_
+        return self
+
     def novelty_score(self, X: Any) -> FloatArray:
         """Whitened distance of each run to the nearest signature curve at its condition. [-]"""
         check_is_fitted(self)

@@ -23,6 +23,7 @@ A design is a TOML file (or the CLI options that build one)::
     seeds = 3                      # noise seeds 0..2 (or a list of seeds)
     nominal_seeds = 10             # seeds of the healthy cases (default: the same as seeds)
     calibration_healthy = 300      # healthy runs at conditions drawn between the grid's levels
+    calibration_faulty = 300       # faulty runs (single faults and pairs) drawn the same way
     features = ["diagnosis"]       # per-case feature blocks computed by hooks (see below)
     sample_rate_hz = 20000.0
     sensors = "typical"            # typical | ideal
@@ -43,6 +44,11 @@ conditions drawn uniformly inside the grid's box (every condition key with more 
 fixed draw, seeds from :data:`CALIBRATION_SEED0`, condition ids ``k0``, ``k1``, ...): runs
 *between* the grid points, as a diagnosed pump's are, on which a detector's false-alarm
 threshold can be calibrated without the grid's structure (the diagnosis layer does).
+``calibration_faulty = N`` adds N faulty runs drawn the same way (condition ids ``kf0``, ...,
+seeds from :data:`CALIBRATION_FAULTY_SEED0`): half single faults, half pairs, each fault at a
+severity drawn uniformly between the design's smallest severity and 1 and in a scope variant
+drawn from ``[scopes]``: known faults as a diagnosed pump has them, between the grid's
+severities and conditions, on which a novelty threshold can be calibrated.
 ``[scopes]`` lists scope variants of a fault (which piston
 wears, which valve leaks); case ``j`` of that fault within a condition (counting seeds and
 severities) takes variant ``(condition index + j) % n``, so every variant meets every severity
@@ -102,6 +108,7 @@ _SWEEP_KEYS: Final = {
     "vibration",
     "nominal_seeds",
     "calibration_healthy",
+    "calibration_faulty",
     "features",
 }
 #: Condition-id prefix of the calibration (off-grid healthy) cases. [-]
@@ -110,6 +117,12 @@ CALIBRATION_PREFIX: Final = "k"
 CALIBRATION_SEED0: Final = 1_000_000
 #: Seed of the draw of the calibration conditions (fixed: the cases, hence their keys, stay). [-]
 CALIBRATION_DRAW_SEED: Final = 20261218
+#: Condition-id prefix of the faulty calibration cases. [-]
+CALIBRATION_FAULTY_PREFIX: Final = "kf"
+#: First noise seed of the faulty calibration cases. [-]
+CALIBRATION_FAULTY_SEED0: Final = 2_000_000
+#: Seed of the draw of the faulty calibration cases (conditions, faults, severities, scopes). [-]
+CALIBRATION_FAULTY_DRAW_SEED: Final = 20261219
 
 
 @dataclass(frozen=True)
@@ -157,6 +170,11 @@ class SweepDesign:
         Fault id -> scope variants (tuple of dicts) rotated over that fault's cases.
     features : tuple of str
         Per-case feature blocks (computed by the ``feature_hooks`` of ``build_library``).
+    calibration_healthy : int
+        Healthy cases at conditions drawn between the grid's levels (:func:`calibration_cases`).
+    calibration_faulty : int
+        Faulty cases drawn between the grid's levels and severities
+        (:func:`calibration_faulty_cases`).
     """
 
     pump: str = "eha-mbd7"
@@ -177,6 +195,7 @@ class SweepDesign:
     scopes: dict[str, tuple[dict[str, int | str], ...]] = field(default_factory=dict)
     features: tuple[str, ...] = ()
     calibration_healthy: int = 0
+    calibration_faulty: int = 0
 
     def __post_init__(self) -> None:
         for name in ("severities", "pair_severities"):
@@ -204,11 +223,12 @@ class SweepDesign:
         for fid, variants in self.scopes.items():
             if not variants or not all(isinstance(v, dict) and v for v in variants):
                 raise ConfigError(f"scopes.{fid}: a non-empty list of scope tables is required")
-        c = self.calibration_healthy
-        if not isinstance(c, int) or isinstance(c, bool) or not 0 <= c <= MAX_SEEDS:
-            raise ConfigError(
-                f"sweep.calibration_healthy: {c!r} must be an integer in [0, {MAX_SEEDS}]"
-            )
+        for name in ("calibration_healthy", "calibration_faulty"):
+            c = getattr(self, name)
+            if not isinstance(c, int) or isinstance(c, bool) or not 0 <= c <= MAX_SEEDS:
+                raise ConfigError(f"sweep.{name}: {c!r} must be an integer in [0, {MAX_SEEDS}]")
+        if self.calibration_faulty and not any(s > 0.0 for s in self.severities):
+            raise ConfigError("sweep.calibration_faulty: needs a severity > 0 in sweep.severities")
         if len(set(self.features)) != len(self.features):
             raise ConfigError(f"sweep.features: repeated name in {list(self.features)}")
         if not (math.isfinite(self.sample_rate_hz) and self.sample_rate_hz > 0.0):
@@ -241,6 +261,7 @@ class SweepDesign:
             "scopes",
             "features",
             "calibration_healthy",
+            "calibration_faulty",
         ):  # absent when unused
             if not d[k]:
                 del d[k]
@@ -402,7 +423,7 @@ def load_design(path: str | Path, **overrides: Any) -> SweepDesign:
                 kw[key] = float(value)
             elif key in ("pairs", "vibration"):
                 kw[key] = bool(value)
-            elif key == "calibration_healthy":
+            elif key in ("calibration_healthy", "calibration_faulty"):
                 if not isinstance(value, int) or isinstance(value, bool):
                     raise ConfigError(f"{where(p, 'sweep.' + key)}: an integer count is required")
                 kw[key] = value
@@ -524,6 +545,7 @@ def cases(design: SweepDesign, known_faults: Sequence[str]) -> list[Case]:
                         for a, b in itertools.combinations(ids, 2)
                     )
     out.extend(calibration_cases(design))
+    out.extend(calibration_faulty_cases(design, ids))
     return out
 
 
@@ -554,6 +576,55 @@ def calibration_cases(design: SweepDesign) -> list[Case]:
         u = rng.uniform(size=len(keys))
         cond = {k: float(lo[k] + (hi[k] - lo[k]) * u[j]) for j, k in enumerate(keys)}
         out.append(Case((), cond, f"{CALIBRATION_PREFIX}{i}", CALIBRATION_SEED0 + i))
+    return out
+
+
+def calibration_faulty_cases(design: SweepDesign, fault_ids: Sequence[str]) -> list[Case]:
+    """The design's faulty cases between its grid points (``calibration_faulty``).
+
+    Case ``i`` draws (one fixed draw, so the same design gives the same cases and keys) its
+    condition as :func:`calibration_cases` does; a single fault or, with even odds when the
+    design has pairs and two faults or more, a pair of two different faults; each fault's
+    severity uniformly between the design's smallest positive severity and 1; each scoped
+    fault's variant from ``design.scopes``.
+
+    Examples
+    --------
+    >>> d = SweepDesign(conditions=({"temp_k": 303.15}, {"temp_k": 353.15}),
+    ...                 severities=(0.2, 1.0), calibration_faulty=2)
+    >>> [(c.condition_id, c.seed, c.fault_mode, 0.2 <= c.faults[0][1] <= 1.0)
+    ...  for c in calibration_faulty_cases(d, ["fluid_aeration"])]
+    [('kf0', 2000000, 'fluid_aeration', True), ('kf1', 2000001, 'fluid_aeration', True)]
+    """
+    import numpy as np
+
+    n = design.calibration_faulty
+    if not n or not fault_ids:
+        return []
+    keys = sorted({k for c in design.conditions for k in c})
+    lo = {k: min(c[k] for c in design.conditions if k in c) for k in keys}
+    hi = {k: max(c[k] for c in design.conditions if k in c) for k in keys}
+    s_min = min(float(s) for s in design.severities if s > 0.0)
+    ids = list(fault_ids)
+    pairs = list(itertools.combinations(ids, 2)) if design.pairs else []
+    rng = np.random.default_rng(CALIBRATION_FAULTY_DRAW_SEED)
+    out = []
+    for i in range(n):
+        u = rng.uniform(size=len(keys))
+        cond = {k: float(lo[k] + (hi[k] - lo[k]) * u[j]) for j, k in enumerate(keys)}
+        if pairs and rng.uniform() < 0.5:
+            fids: Sequence[str] = pairs[int(rng.integers(len(pairs)))]
+        else:
+            fids = (ids[int(rng.integers(len(ids)))],)
+        faults = tuple((f, float(rng.uniform(s_min, 1.0))) for f in fids)
+        scopes = []
+        for f in fids:
+            variants = design.scopes.get(f)
+            if variants:
+                v = variants[int(rng.integers(len(variants)))]
+                scopes.append((f, tuple(sorted(v.items()))))
+        out.append(Case(faults, cond, f"{CALIBRATION_FAULTY_PREFIX}{i}",
+                        CALIBRATION_FAULTY_SEED0 + i, tuple(scopes)))  # fmt: skip
     return out
 
 

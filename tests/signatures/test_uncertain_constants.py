@@ -91,11 +91,17 @@ def test_viscosity_points_scale_leakage_as_laminar_flow() -> None:
     # of the pistons does not scale (a few % of the drain flow): 2 % band
     assert new["q_drain_mean_m3_s"] / nom["q_drain_mean_m3_s"] == pytest.approx(1 / 1.2, rel=0.02)
     assert new["torque_loss_n_m"] > nom["torque_loss_n_m"]  # viscous friction grows
-    # the 100 degC point does not move the 40 degC viscosity (both lines pass through nu40);
-    # what is left is round-off through the step-size control (1e-6)
+    # the 100 degC point does not move the 40 degC viscosity (both lines pass through nu40:
+    # exact up to round-off), so the leakage stays; what is left of it in the indicators is
+    # that round-off carried through the step-size control, which can take another step
+    # sequence within the solver's error control (rtol 1e-4; 2e-6 measured with the
+    # flow-referred chamber scale of rtf5, under 1e-6 before it)
+    _, v100 = U.perturbed_pump(load_pump("eha-mbd7"), U.constant("nu(100 degC)"), 1.2)
+    nu40 = float(walther_kinematic_viscosity_m2_s(313.15, v100["walther_a"], v100["walther_b"]))
+    assert nu40 == pytest.approx(_nu(313.15), rel=1e-12)
     same = _ind("nu(100 degC)", 1.2)
     for k in _LEAK:
-        assert same[k] == pytest.approx(nom[k], rel=1e-6)
+        assert same[k] == pytest.approx(nom[k], rel=1e-4)
     # at 77 degC it does, by the ratio of the two Walther lines there
     hot, hot_new = _ind(None, temp_k=_T77_K), _ind("nu(100 degC)", 1.2, temp_k=_T77_K)
     _, vals = U.perturbed_pump(load_pump("eha-mbd7"), U.constant("nu(100 degC)"), 1.2)

@@ -497,8 +497,10 @@ class Diagnoser:
         cal = calibration_rows(t, labels)
         cal_table = t[cal].reset_index(drop=True)
         cal_f = faulty_calibration_rows(t, labels)
-        cal_f_table, self.labels_cal_faulty_ = t[cal_f].reset_index(drop=True), labels[cal_f]
         keep = ~(cal | cal_f)
+        if NOVELTY_CALIBRATION_KINDS == "single":  # the pairs among them set nothing
+            cal_f &= np.array([len(faults_of(lb)) == 1 for lb in labels], dtype=bool)
+        cal_f_table, self.labels_cal_faulty_ = t[cal_f].reset_index(drop=True), labels[cal_f]
         t, labels = t[keep].reset_index(drop=True), labels[keep]
         healthy = labels == HEALTHY
         need = math.ceil(1.0 / self.false_alarm_rate - 1.0)
@@ -756,10 +758,6 @@ class Diagnoser:
                          else np.nan_to_num(self.z_calibration_[:, idx], nan=0.0)),
             )  # fmt: skip
             zf, cf, lf = self.z_cal_faulty_, self.cond_cal_faulty_, self.labels_cal_faulty_
-            if NOVELTY_CALIBRATION_KINDS == "single" and lf is not None:
-                one = np.array([len(faults_of(lb)) == 1 for lb in lf], dtype=bool)
-                zf, cf, lf = (None, None, None) if zf is None or cf is None else (
-                    zf[one], cf[one], lf[one])  # fmt: skip
             if NOVELTY_FROM_CALIBRATION and zf is not None and cf is not None and lf is not None:
                 # split conformal: the threshold from known faults between the grid's
                 # severities and conditions, scored against the curves of every grid row

@@ -549,6 +549,16 @@ def cases(design: SweepDesign, known_faults: Sequence[str]) -> list[Case]:
     return out
 
 
+def _draw_condition(design: SweepDesign, rng: Any) -> dict[str, float]:
+    """One condition drawn uniformly inside the box of the design's grid: each condition key
+    between its smallest and largest level (a key with one level keeps it). [SI]"""
+    keys = sorted({k for c in design.conditions for k in c})
+    lo = {k: min(c[k] for c in design.conditions if k in c) for k in keys}
+    hi = {k: max(c[k] for c in design.conditions if k in c) for k in keys}
+    u = rng.uniform(size=len(keys))
+    return {k: float(lo[k] + (hi[k] - lo[k]) * u[j]) for j, k in enumerate(keys)}
+
+
 def calibration_cases(design: SweepDesign) -> list[Case]:
     """The design's healthy cases between its grid points (``calibration_healthy``).
 
@@ -567,14 +577,10 @@ def calibration_cases(design: SweepDesign) -> list[Case]:
 
     if not design.calibration_healthy:
         return []
-    keys = sorted({k for c in design.conditions for k in c})
-    lo = {k: min(c[k] for c in design.conditions if k in c) for k in keys}
-    hi = {k: max(c[k] for c in design.conditions if k in c) for k in keys}
     rng = np.random.default_rng(CALIBRATION_DRAW_SEED)
     out = []
     for i in range(design.calibration_healthy):
-        u = rng.uniform(size=len(keys))
-        cond = {k: float(lo[k] + (hi[k] - lo[k]) * u[j]) for j, k in enumerate(keys)}
+        cond = _draw_condition(design, rng)
         out.append(Case((), cond, f"{CALIBRATION_PREFIX}{i}", CALIBRATION_SEED0 + i))
     return out
 
@@ -601,17 +607,13 @@ def calibration_faulty_cases(design: SweepDesign, fault_ids: Sequence[str]) -> l
     n = design.calibration_faulty
     if not n or not fault_ids:
         return []
-    keys = sorted({k for c in design.conditions for k in c})
-    lo = {k: min(c[k] for c in design.conditions if k in c) for k in keys}
-    hi = {k: max(c[k] for c in design.conditions if k in c) for k in keys}
     s_min = min(float(s) for s in design.severities if s > 0.0)
     ids = list(fault_ids)
     pairs = list(itertools.combinations(ids, 2)) if design.pairs else []
     rng = np.random.default_rng(CALIBRATION_FAULTY_DRAW_SEED)
     out = []
     for i in range(n):
-        u = rng.uniform(size=len(keys))
-        cond = {k: float(lo[k] + (hi[k] - lo[k]) * u[j]) for j, k in enumerate(keys)}
+        cond = _draw_condition(design, rng)
         if pairs and rng.uniform() < 0.5:
             fids: Sequence[str] = pairs[int(rng.integers(len(pairs)))]
         else:

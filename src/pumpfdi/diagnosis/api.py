@@ -33,6 +33,7 @@ from pumpfdi.diagnosis.classify import HEALTHY, faults_of
 from pumpfdi.diagnosis.diagnoser import MODEL_VERSION, PAIR_PRIOR, Diagnoser
 from pumpfdi.diagnosis.features import feature_blocks, measure
 from pumpfdi.diagnosis.result import Candidate, Diagnosis
+from pumpfdi.diagnosis.sensing import indicators_of, noisy_channels
 from pumpfdi.errors import ConfigError, InputError
 from pumpfdi.run import Run
 from pumpfdi.signatures.library import WALL_CLOCK_COLUMNS, WALL_CLOCK_FIELDS, Library, open_library
@@ -507,6 +508,16 @@ def diagnose(
     lib_blocks = set(lib.manifest.get("features") or {})
     blocks = {n: b for n, b in feature_blocks().items() if n in lib_blocks and n != "ekf"}
     row = measure(run, pump_set, blocks)
+    noisy = noisy_channels(run, lib.manifest)
+    if noisy:  # the library's thresholds do not hold for these channels: diagnose without
+        left = sorted({c for ch in noisy for c in indicators_of(ch)})
+        row["noisy"] = ",".join(left)
+        notes = notes + [
+            f"{ch}: its white noise {got:.3g} is {got / ref:.1f}x the library sensor's "
+            f"{ref:.3g} (SI units): {', '.join(indicators_of(ch))} left out (a library "
+            "simulated with this sensor would use them)"
+            for ch, (got, ref) in noisy.items()
+        ]
     est, ekf, ekf_notes = _ekf_result(run, pump_set) if run_ekf else (None, None, [])
     if "ekf" in lib_blocks:
         from pumpfdi.diagnosis.estimate import health_features

@@ -878,11 +878,14 @@ class Diagnoser:
     def available(self, row: pd.Series, z: pd.Series) -> tuple[tuple[str, ...], dict[str, str]]:
         """The selected features a measured row provides, and why the others are missing."""
         unavailable = set(str(row.get("unavailable", "") or "").split(",")) - {""}
+        noisy = set(str(row.get("noisy", "") or "").split(",")) - {""}
         skipped: dict[str, str] = {}
         cols = []
         for c in self.features_:
             if c in unavailable:
                 skipped[c] = "the run lacks a channel it needs"
+            elif c in noisy:
+                skipped[c] = "its channel is noisier than the library's sensor"
             elif c.startswith("ekf_") and not np.isfinite(z[c]):
                 diverged = float(row.get("ekf_diverged", 0.0) or 0.0) > 0.5
                 skipped[c] = "the EKF diverged" if diverged else "no EKF estimate"

@@ -379,15 +379,20 @@ def calibration_rows(t: pd.DataFrame, labels: npt.NDArray[np.str_]) -> npt.NDArr
     """
     from pumpfdi.signatures.sweep import CALIBRATION_PREFIX, CALIBRATION_SEED0
 
+    out: npt.NDArray[np.bool_] = _drawn_rows(t, CALIBRATION_PREFIX, CALIBRATION_SEED0) & (
+        labels == HEALTHY
+    )
+    return out
+
+
+def _drawn_rows(t: pd.DataFrame, prefix: str, seed0: int) -> npt.NDArray[np.bool_]:
+    """Rows of a library's drawn calibration cases: condition id ``<prefix><i>``, seed from
+    ``seed0`` on (:mod:`pumpfdi.signatures.sweep`)."""
     if "condition_id" not in t or "seed" not in t:
         return np.zeros(len(t), dtype=bool)
     cid = t["condition_id"].astype(str)
     seed = pd.to_numeric(t["seed"], errors="coerce").fillna(-1).to_numpy()
-    out: npt.NDArray[np.bool_] = (
-        cid.str.match(rf"^{CALIBRATION_PREFIX}\d+$").to_numpy()
-        & (seed >= CALIBRATION_SEED0)
-        & (labels == HEALTHY)
-    )
+    out: npt.NDArray[np.bool_] = cid.str.match(rf"^{prefix}\d+$").to_numpy() & (seed >= seed0)
     return out
 
 
@@ -403,15 +408,8 @@ def faulty_calibration_rows(t: pd.DataFrame, labels: npt.NDArray[np.str_]) -> np
     """
     from pumpfdi.signatures.sweep import CALIBRATION_FAULTY_PREFIX, CALIBRATION_FAULTY_SEED0
 
-    if "condition_id" not in t or "seed" not in t:
-        return np.zeros(len(t), dtype=bool)
-    cid = t["condition_id"].astype(str)
-    seed = pd.to_numeric(t["seed"], errors="coerce").fillna(-1).to_numpy()
-    out: npt.NDArray[np.bool_] = (
-        cid.str.match(rf"^{CALIBRATION_FAULTY_PREFIX}\d+$").to_numpy()
-        & (seed >= CALIBRATION_FAULTY_SEED0)
-        & (labels != HEALTHY)
-    )
+    drawn = _drawn_rows(t, CALIBRATION_FAULTY_PREFIX, CALIBRATION_FAULTY_SEED0)
+    out: npt.NDArray[np.bool_] = drawn & (labels != HEALTHY)
     return out
 
 

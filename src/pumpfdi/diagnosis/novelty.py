@@ -333,14 +333,7 @@ class SignatureNovelty(ConformalStatisticMixin, OutlierMixin, BaseEstimator):  #
                 None if sc is None else sc[train],
             )  # fmt: skip
             scores[test] = _distance(u[test], curves, scale, cond[test], self.norm)
-        self.calibration_scores_ = np.sort(scores)
-        if sample_weight is None:
-            self.threshold_ = conformal_threshold(scores, float(self.novelty_rate))
-        else:
-            self.threshold_ = weighted_conformal_threshold(
-                scores, np.asarray(sample_weight, dtype=np.float64), float(self.novelty_rate)
-            )
-        self.offset_ = -self.threshold_
+        self._set_threshold(scores, sample_weight)
         self.curves_, self.scale_ = _curves(u, labels, sev, floor, cond, sc)
         self.library_ = u
         return self
@@ -370,7 +363,11 @@ class SignatureNovelty(ConformalStatisticMixin, OutlierMixin, BaseEstimator):  #
         SignatureNovelty
             ``self``.
         """
-        scores = self.novelty_score(X)
+        self._set_threshold(self.novelty_score(X), sample_weight)
+        return self
+
+    def _set_threshold(self, scores: FloatArray, sample_weight: Any) -> None:
+        """The (weighted) conformal ``1 - novelty_rate`` quantile of calibration scores."""
         self.calibration_scores_ = np.sort(scores)
         if sample_weight is None:
             self.threshold_ = conformal_threshold(scores, float(self.novelty_rate))
@@ -379,7 +376,6 @@ class SignatureNovelty(ConformalStatisticMixin, OutlierMixin, BaseEstimator):  #
                 scores, np.asarray(sample_weight, dtype=np.float64), float(self.novelty_rate)
             )
         self.offset_ = -self.threshold_
-        return self
 
     def novelty_score(self, X: Any) -> FloatArray:
         """Whitened distance of each run to the nearest signature curve at its condition. [-]"""

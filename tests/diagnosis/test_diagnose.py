@@ -11,6 +11,7 @@ from __future__ import annotations
 import json
 import shutil
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pandas as pd
@@ -237,23 +238,30 @@ def test_labelled_measured_runs_join_the_library(tiny, tmp_path: Path, capsys) -
     assert pd.Series([n["case_key"] for n in d.nearest]).str.startswith("m").any()
 
 
-def test_calibration_runs_set_the_detector_and_nothing_else(tiny, tmp_path: Path) -> None:
-    # a design's `calibration_healthy` runs (healthy, between the grid points) set only the
-    # detector: its covariance and conformal threshold come from their residuals, and the
-    # surrogate, classifier and severity fits see the grid rows alone
-    from pumpfdi.diagnosis.api import fitted
-    from pumpfdi.diagnosis.diagnoser import HEALTHY, calibration_rows, row_labels
+def _tiny_with(tiny: Any, tmp_path: Path, **design: Any) -> tuple[Any, Any]:
+    """The tiny library copied and resumed with design keys added (its grid cases are
+    kept): the opened library and the build report."""
     from pumpfdi.diagnosis.features import feature_blocks
     from pumpfdi.signatures.build import build_library
     from pumpfdi.signatures.sweep import SweepDesign
 
     lib = tmp_path / "lib"
     shutil.copytree(tiny.lib, lib)
-    design = SweepDesign.from_dict(pumpfdi.open_library(tiny.lib).manifest["design"])
-    with_cal = SweepDesign.from_dict({**design.to_dict(), "calibration_healthy": 19})
-    report = build_library(with_cal, lib, workers=2, progress=False, feature_hooks=feature_blocks())
+    base = SweepDesign.from_dict(pumpfdi.open_library(tiny.lib).manifest["design"])
+    more = SweepDesign.from_dict({**base.to_dict(), **design})
+    report = build_library(more, lib, workers=2, progress=False, feature_hooks=feature_blocks())
+    return pumpfdi.open_library(lib), report
+
+
+def test_calibration_runs_set_the_detector_and_nothing_else(tiny, tmp_path: Path) -> None:
+    # a design's `calibration_healthy` runs (healthy, between the grid points) set only the
+    # detector: its covariance and conformal threshold come from their residuals, and the
+    # surrogate, classifier and severity fits see the grid rows alone
+    from pumpfdi.diagnosis.api import fitted
+    from pumpfdi.diagnosis.diagnoser import HEALTHY, calibration_rows, row_labels
+
+    library, report = _tiny_with(tiny, tmp_path, calibration_healthy=19)
     assert report.complete and report.ran == 19  # the grid's 42 cases were not run again
-    library = pumpfdi.open_library(lib)
     t = library.table
     cal = calibration_rows(t, row_labels(t))
     assert cal.sum() == 19 and (row_labels(t)[cal] == HEALTHY).all()
@@ -283,17 +291,9 @@ def test_faulty_calibration_runs_set_the_novelty_threshold_and_nothing_else(
     # detector see the grid rows alone
     from pumpfdi.diagnosis.api import fitted
     from pumpfdi.diagnosis.diagnoser import HEALTHY, faulty_calibration_rows, row_labels
-    from pumpfdi.diagnosis.features import feature_blocks
-    from pumpfdi.signatures.build import build_library
-    from pumpfdi.signatures.sweep import SweepDesign
 
-    lib = tmp_path / "lib"
-    shutil.copytree(tiny.lib, lib)
-    design = SweepDesign.from_dict(pumpfdi.open_library(tiny.lib).manifest["design"])
-    with_cal = SweepDesign.from_dict({**design.to_dict(), "calibration_faulty": 9})
-    report = build_library(with_cal, lib, workers=2, progress=False, feature_hooks=feature_blocks())
+    library, report = _tiny_with(tiny, tmp_path, calibration_faulty=9)
     assert report.complete and report.ran == 9  # the grid's 42 cases were not run again
-    library = pumpfdi.open_library(lib)
     t = library.table
     cal = faulty_calibration_rows(t, row_labels(t))
     assert cal.sum() == 9 and (row_labels(t)[cal] != HEALTHY).all()

@@ -8,12 +8,12 @@ from typing import Any
 import numpy as np
 import pytest
 
+from pumpfdi.analysis.sensors import white_noise_std
 from pumpfdi.diagnosis.sensing import (
     NOISE_RATIO_MAX,
     indicators_of,
     library_noise_std,
     noisy_channels,
-    white_noise_std,
 )
 
 # a 0-400 bar transducer on the accumulator: 0.1 % of 400 bar (analysis.sensors)

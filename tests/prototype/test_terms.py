@@ -98,3 +98,47 @@ def test_torque_at_equal_pressures_is_friction_only(pump, theta, omega):
     # equals it to 1e-9); drag and the barrel moment dominate, each > 10x the tolerance
     assert out[L.O_TQ] == pytest.approx(want, rel=1e-6)
     assert drag * omega > 0 and barrel * omega > 0  # both oppose the motion
+
+
+@pytest.mark.parametrize("theta", [0.2, 2.9])
+def test_capacitances_out_of_the_rhs_are_the_chamber_law(pump, theta):
+    # the integrator's flow-referred error scale reads each chamber's capacitance V / K_e out
+    # of the right-hand side (evaluate_at): V from the kinematic volume law (physics.kinematics)
+    # at that chamber's angle, K_e the effective modulus at its pressure; the right-hand side is
+    # the same with and without them
+    from pumpfdi.physics.fluid import (
+        bulk_modulus_at_temperature_pa,
+        effective_bulk_modulus_pa,
+        tangent_bulk_modulus_pa,
+    )
+    from pumpfdi.physics.kinematics import chamber_volume_m3
+    from pumpfdi.prototype.rhs import evaluate_at
+
+    m = build_arrays(pump)
+    n = m.n_pistons
+    ns = L.n_states(n)
+    pt = np.array([0.0])
+    pv = np.zeros((1, len(L.PROFILE_COLUMNS)))
+    pv[0, [L.C_SPEED, L.C_PA, L.C_PB, L.C_TEMP]] = [1085.5, 153e5, 50e5, TEMP_K]
+    y = np.zeros(ns)
+    i_pa, i_pb, i_pc, i_acc, *_ = L.offsets(n)
+    y[L.TH], y[L.OM] = theta, 1085.5
+    p_ch = np.linspace(2e5, 300e5, n)  # a spread of chamber pressures: K_e differs per chamber
+    y[L.P0 : L.P0 + n] = p_ch
+    y[[i_pa, i_pb, i_pc, i_acc]] = [153e5, 50e5, 3e5, 50e5]
+    cm = m.compiled(pt, pv, L.LOAD_PORTS, L.DRIVE_SPEED)
+    dy0, dy1 = np.zeros(ns), np.zeros(ns)
+    jac0, jac1 = np.zeros((ns, ns)), np.zeros((ns, ns))
+    cap = np.full(n, np.nan)
+    evaluate(0.0, y, cm, dy0, jac0, np.zeros(0), True)
+    evaluate_at(0.0, y, cm, dy1, jac1, np.zeros(0), True, cap)
+    np.testing.assert_array_equal(dy0, dy1)
+    np.testing.assert_array_equal(jac0, jac1)
+    prm = m.prm
+    k0t = bulk_modulus_at_temperature_pa(TEMP_K, prm[L.BETA_L], prm[L.BETA_TC], prm[L.T_REF])
+    kl = tangent_bulk_modulus_pa(p_ch, k0t, prm[L.BETA_PC])
+    ke = effective_bulk_modulus_pa(p_ch, kl, prm[L.AIR_X], prm[L.P_ATM], prm[L.AIR_N])
+    phi = theta + 2 * math.pi * np.arange(n) / n
+    vol = chamber_volume_m3(phi, prm[L.STROKE], prm[L.A_P], prm[L.V_DEAD])
+    # 1e-12: the right-hand side's cosines come from a rotation recurrence
+    np.testing.assert_allclose(cap, vol / ke, rtol=1e-12)

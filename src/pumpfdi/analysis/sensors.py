@@ -284,6 +284,42 @@ def antialias_decimate_columns(
     return out
 
 
+def white_noise_std(x: Any) -> float:
+    """White-noise standard deviation of a slow signal from its first differences.
+
+    Parameters
+    ----------
+    x : array-like
+        Samples of one channel (NaNs dropped).
+
+    Returns
+    -------
+    float
+        ``median(|diff x|) / (0.6745 sqrt 2)``: the median absolute deviation of the
+        differences, which for white noise of standard deviation ``s`` have standard
+        deviation ``s sqrt 2`` (Hampel 1974); a slow signal's own change between samples and
+        its rare steps barely move the median. NaN with fewer than 3 samples. [unit of x]
+
+    Notes
+    -----
+    One estimator for every caller: the indicator ``p_acc_rms_pa`` removes the noise from its
+    moving mean with it (:mod:`pumpfdi.signatures.indicators`), the diagnosis compares a Run's
+    sensor with the library's (:mod:`pumpfdi.diagnosis.sensing`), the calibration weights its
+    block means (:mod:`pumpfdi.calibration.targets`).
+
+    Examples
+    --------
+    >>> rng = np.random.default_rng(0)
+    >>> round(white_noise_std(50e5 + 1e4 * rng.standard_normal(20000)) / 1e4, 2)
+    1.0
+    """
+    v = np.asarray(x, dtype=np.float64)
+    v = v[np.isfinite(v)]
+    if v.size < 3:
+        return math.nan
+    return float(np.median(np.abs(np.diff(v)))) / (0.6745 * math.sqrt(2.0))
+
+
 def describe(specs: Mapping[str, SensorSpec]) -> dict[str, dict[str, float]]:
     """Sensor specifications as JSON-able metadata."""
     return {k: asdict(v) for k, v in specs.items()}

@@ -31,6 +31,7 @@ import numpy as np
 import numpy.typing as npt
 
 from pumpfdi.analysis.orders import shaft_angle_rad
+from pumpfdi.analysis.sensors import white_noise_std
 from pumpfdi.calibration.problem import Problem
 from pumpfdi.calibration.segments import block_means, reversals, steady_segments, unloadings
 from pumpfdi.errors import InputError
@@ -204,20 +205,6 @@ def _batch_sigma(x: FloatArray) -> float:
     return float(np.std(means, ddof=1) / math.sqrt(_BATCHES))
 
 
-def white_noise_std(x: FloatArray) -> float:
-    """White-noise level of a record from its first differences (robust MAD estimate).
-
-    Examples
-    --------
-    >>> rng = np.random.default_rng(0)
-    >>> round(white_noise_std(np.linspace(0, 100, 20000) + rng.normal(0, 2.0, 20000)), 1)
-    2.0
-    """
-    if x.size < 3:
-        return 0.0
-    return float(np.median(np.abs(np.diff(x))) / (0.6745 * math.sqrt(2.0)))
-
-
 def _combine(stat: float, absolute: float, rel: float, value: float) -> float:
     return math.sqrt(stat * stat + absolute * absolute + (rel * value) ** 2)
 
@@ -344,7 +331,7 @@ def _compare_blocks(
         b0, b1, m = block_means(t, x, block)
         k = np.floor((t - t[0]) / block + 1e-9).astype(np.int64)
         counts = np.bincount(k)[np.bincount(k) > 0]
-        noise = white_noise_std(x)
+        noise = white_noise_std(x) if x.size > 2 else 0.0
         for i in range(m.shape[0]):
             if b1[i] > t1 + 1e-12:  # a partial last block: dropped
                 continue

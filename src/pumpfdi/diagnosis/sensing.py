@@ -17,8 +17,7 @@ import math
 from collections.abc import Mapping
 from typing import Any, Final
 
-import numpy as np
-
+from pumpfdi.analysis.sensors import white_noise_std
 from pumpfdi.run import Run
 
 #: Channels whose sample-to-sample change is the sensor's noise: slow signals against a
@@ -31,36 +30,6 @@ CHECKED_CHANNELS: Final = ("p_acc_pa",)
 #: scatter then no longer matches the library's; 1.0-1.3x is the estimator's own spread at
 #: a few thousand samples). [-]
 NOISE_RATIO_MAX: Final = 2.0
-
-
-def white_noise_std(x: Any) -> float:
-    """White-noise standard deviation of a slow signal from its first differences.
-
-    Parameters
-    ----------
-    x : array-like
-        Samples of one channel (NaNs dropped).
-
-    Returns
-    -------
-    float
-        ``median(|diff x|) / (0.6745 sqrt 2)``: the median absolute deviation of the
-        differences, which for white noise of standard deviation ``s`` have standard
-        deviation ``s sqrt 2`` (Hampel 1974; the same estimate with which the indicator
-        ``p_acc_rms_pa`` removes the noise from its moving mean); NaN with fewer than 3
-        samples. [unit of x]
-
-    Examples
-    --------
-    >>> rng = np.random.default_rng(0)
-    >>> round(white_noise_std(50e5 + 1e4 * rng.standard_normal(20000)) / 1e4, 2)
-    1.0
-    """
-    v = np.asarray(x, dtype=np.float64)
-    v = v[np.isfinite(v)]
-    if v.size < 3:
-        return math.nan
-    return float(np.median(np.abs(np.diff(v)))) / (0.6745 * math.sqrt(2.0))
 
 
 def library_noise_std(manifest: Mapping[str, Any], channel: str) -> float:

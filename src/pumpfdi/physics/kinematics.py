@@ -237,7 +237,29 @@ def piston_velocity_m_s(
     >>> round(float(piston_velocity_m_s(np.pi / 2, 157.0, 0.0064293)), 4)
     1.0094
     """
-    return stroke_amplitude_m * shaft_speed_rad_s * np.sin(shaft_angle_rad)
+    return piston_velocity_from_sin_m_s(
+        np.sin(shaft_angle_rad), shaft_speed_rad_s, stroke_amplitude_m
+    )
+
+
+@jitable
+def piston_velocity_from_sin_m_s(
+    sin_angle: Any, shaft_speed_rad_s: Any, stroke_amplitude_m: Any
+) -> Any:
+    """:func:`piston_velocity_m_s` from the sine of the piston's angle, for a caller that holds
+    it (the compiled right-hand side gets the seven sines by one rotation recurrence).
+
+    Returns
+    -------
+    float or ndarray
+        ``a omega sin theta``. [m/s]
+
+    Examples
+    --------
+    >>> round(float(piston_velocity_from_sin_m_s(1.0, 157.0, 0.0064293)), 4)
+    1.0094
+    """
+    return stroke_amplitude_m * shaft_speed_rad_s * sin_angle
 
 
 @jitable
@@ -278,7 +300,29 @@ def chamber_volume_m3(
     >>> float(chamber_volume_m3(np.pi, 0.005, 1e-4, 1e-6))
     1e-06
     """
-    return dead_volume_m3 + piston_area_m2 * stroke_amplitude_m * (1.0 + np.cos(shaft_angle_rad))
+    return chamber_volume_from_cos_m3(
+        np.cos(shaft_angle_rad), stroke_amplitude_m, piston_area_m2, dead_volume_m3
+    )
+
+
+@jitable
+def chamber_volume_from_cos_m3(
+    cos_angle: Any, stroke_amplitude_m: Any, piston_area_m2: Any, dead_volume_m3: Any
+) -> Any:
+    """:func:`chamber_volume_m3` from the cosine of the piston's angle, for a caller that holds
+    it (the compiled right-hand side gets the seven cosines by one rotation recurrence).
+
+    Returns
+    -------
+    float or ndarray
+        ``V0 + S a (1 + cos theta)``. [m3]
+
+    Examples
+    --------
+    >>> float(chamber_volume_from_cos_m3(-1.0, 0.005, 1e-4, 1e-6))
+    1e-06
+    """
+    return dead_volume_m3 + piston_area_m2 * stroke_amplitude_m * (1.0 + cos_angle)
 
 
 @jitable
@@ -319,7 +363,29 @@ def chamber_volume_rate_m3_s(
     >>> round(float(chamber_volume_rate_m3_s(np.pi / 2, 100.0, 0.005, 1e-4)), 12)
     -5e-05
     """
-    return -piston_area_m2 * stroke_amplitude_m * shaft_speed_rad_s * np.sin(shaft_angle_rad)
+    return chamber_volume_rate_from_sin_m3_s(
+        np.sin(shaft_angle_rad), shaft_speed_rad_s, stroke_amplitude_m, piston_area_m2
+    )
+
+
+@jitable
+def chamber_volume_rate_from_sin_m3_s(
+    sin_angle: Any, shaft_speed_rad_s: Any, stroke_amplitude_m: Any, piston_area_m2: Any
+) -> Any:
+    """:func:`chamber_volume_rate_m3_s` from the sine of the piston's angle, for a caller that
+    holds it (the compiled right-hand side).
+
+    Returns
+    -------
+    float or ndarray
+        ``dV/dt = -S a omega sin theta``. [m3/s]
+
+    Examples
+    --------
+    >>> round(float(chamber_volume_rate_from_sin_m3_s(1.0, 100.0, 0.005, 1e-4)), 12)
+    -5e-05
+    """
+    return -piston_area_m2 * stroke_amplitude_m * shaft_speed_rad_s * sin_angle
 
 
 @jitable

@@ -21,6 +21,7 @@ from pumpfdi.physics.fluid import (
     liquid_density_ratio,
     tangent_bulk_modulus_pa,
 )
+from pumpfdi.physics.kinematics import chamber_volume_m3
 from pumpfdi.prototype import layout as L
 
 
@@ -80,10 +81,9 @@ def mass_imbalance(
     net_in = _trapz(flow, ts)
     stored = 0.0
     swept = 0.0
-    ap_a = prm[L.A_P] * prm[L.STROKE]
     for i in range(n):
         phi = ys[:, L.TH] + 2.0 * math.pi * i / n
-        vol = prm[L.V_DEAD] + ap_a * (1.0 + np.cos(phi))
+        vol = np.asarray(chamber_volume_m3(phi, prm[L.STROKE], prm[L.A_P], prm[L.V_DEAD]))
         p = ys[:, L.P0 + i]
         kl = tangent_bulk_modulus_pa(p, k0t, kp)
         cap = vol / effective_bulk_modulus_pa(p, kl, prm[L.AIR_X], p_atm, prm[L.AIR_N])

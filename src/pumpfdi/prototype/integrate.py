@@ -37,7 +37,7 @@ from numba import njit
 
 from pumpfdi.prototype import layout as L
 from pumpfdi.prototype.layout import N_OUT, CompiledModel
-from pumpfdi.prototype.rhs import chamber_capacitances, evaluate
+from pumpfdi.prototype.rhs import evaluate, evaluate_at
 
 # ROS34PW2 coefficients in the classical form [1] (alpha_ij, gamma_ij, b, b_hat).
 _GAMMA: Final = 4.3586652150845900e-01
@@ -428,9 +428,12 @@ def integrate(
     out = np.empty(N_OUT)
     t = t0
     capn = np.zeros(nc)  # chamber capacitances at the step's start (flow-referred scale)
-    evaluate(t, y, model, fprev, jac, dummy, True)
+    capw = capn if use_flow else dummy
+    # one piston's peak displacement flow A_p a |omega| (dy[TH] = omega): the flow reference
+    qpk = model.prm[L.A_P] * model.prm[L.STROKE]
+    evaluate_at(t, y, model, fprev, jac, dummy, True, capw)
     stats[2] += 1
-    qref = chamber_capacitances(t, y, model, capn) if use_flow else 0.0
+    qref = qpk * abs(fprev[0])
     f0[:] = fprev
     for i in range(ns):
         snow[i] = abs(jac[i, i])
@@ -578,10 +581,9 @@ def integrate(
                 stats[1] += 1
                 retried = True
                 hh = hh * min(0.9, max(0.1, fac))
-        evaluate(t, y, model, f0, jac, dummy, True)
+        evaluate_at(t, y, model, f0, jac, dummy, True, capw)
         stats[2] += 1
-        if use_flow:
-            qref = chamber_capacitances(t, y, model, capn)
+        qref = qpk * abs(f0[0])
         for i in range(ns):
             snow[i] = abs(jac[i, i])
         for i in range(ns):

@@ -72,6 +72,11 @@ from pumpfdi.physics.gaps import (
     barrel_viscous_moment_n_m,
     piston_eccentricity_ratio,
 )
+from pumpfdi.physics.kinematics import (
+    chamber_volume_from_cos_m3,
+    chamber_volume_rate_from_sin_m3_s,
+    piston_velocity_from_sin_m_s,
+)
 from pumpfdi.physics.orifices import (
     kidney_slot_area_m2,
     orifice_flow_m3_s,
@@ -328,7 +333,25 @@ def evaluate(
     out: np.ndarray,
     wj: bool,
 ) -> None:
-    """Right-hand side ``dy``; Jacobian ``jac`` when ``wj``; algebraic outputs ``out``.
+    """Right-hand side ``dy``; Jacobian ``jac`` when ``wj``; algebraic outputs ``out``
+    (:func:`evaluate_at` without the chamber capacitances)."""
+    evaluate_at(t, y, model, dy, jac, out, wj, out[:0])
+
+
+@njit(cache=True)
+def evaluate_at(
+    t: float,
+    y: np.ndarray,
+    model: CompiledModel,
+    dy: np.ndarray,
+    jac: np.ndarray,
+    out: np.ndarray,
+    wj: bool,
+    cap: np.ndarray,
+) -> None:
+    """Right-hand side ``dy``; Jacobian ``jac`` when ``wj``; algebraic outputs ``out``; each
+    chamber's capacitance ``V / K_e`` into ``cap`` when it is not empty (the integrator's
+    flow-referred chamber error scale, :func:`pumpfdi.prototype.integrate.integrate`). [m3/Pa]
 
     ``model`` (:class:`pumpfdi.prototype.layout.CompiledModel`): the packed parameters
     ``prm`` (``layout.PARAM_NAMES``), per-piston radial clearance ``clr`` [m] and
@@ -445,7 +468,7 @@ def evaluate(
     q_a += dqa
     q_b += dqb
     q_leak += dql
-    _chamber_pressures(th, om, y, model, k0t, rr, sins, coss, dy, jac, wj)
+    _chamber_pressures(th, om, y, model, k0t, rr, sins, coss, dy, jac, wj, cap)
     torque, dtq_dom, f_clamp, f_ax_sum, f_rx, f_ry = _piston_forces(
         th, om, y, model, mu, pc, i_pc, i_vb, need_tq, sins, coss, eccs, kfs, fas, jac, wj
     )
@@ -542,7 +565,7 @@ def _chamber_flows(
             om, prm[L.M_PISTON], prm[L.PITCH_R], ecc[i], prm[L.ECC_MAX], f_ref
         )
         eccs[i] = e
-        v_in = a * om * s  # piston velocity into the bore (chamber shrinking)
+        v_in = piston_velocity_from_sin_m_s(s, om, a)  # into the bore (chamber shrinking)
         g_gap = annular_gap_conductance_m3_s_pa(rp, h0, e, lgap, mu)
         q_gap = annular_gap_leakage_m3_s(p - pc, -v_in, rp, h0, e, lgap, mu)
         q_gap = _flow(dy, jac, wj, r, i_pc, q_gap, g_gap, -1, 0.0, ri, r_c, si_, s_c)
@@ -572,10 +595,12 @@ def _chamber_pressures(
     dy: np.ndarray,
     jac: np.ndarray,
     wj: bool,
+    caps: np.ndarray,
 ) -> None:
     """The chamber equations (``000`` eq. 3): each chamber row of ``dy``/``jac`` holds its net
     booked inflow; it becomes ``dp/dt = K_e / V (Q_in / r - dV/dt)`` with the effective bulk
-    modulus and the kinematic volume ``V = V_0 + A a (1 + cos phi)``."""
+    modulus and the kinematic volume ``V = V_0 + A a (1 + cos phi)``; each capacitance
+    ``V / K_e`` into ``caps`` when it is not empty."""
     prm = model.prm
     drive = model.drive
     n = model.clr.size
@@ -587,11 +612,13 @@ def _chamber_pressures(
         ri = rr[i]
         s = sins[i]  # sin and cos of the chamber angle th + i 2 pi / n (evaluate)
         c = coss[i]
-        vol = prm[L.V_DEAD] + ap * a * (1.0 + c)
-        vrate = -ap * a * om * s
+        vol = chamber_volume_from_cos_m3(c, a, ap, prm[L.V_DEAD])
+        vrate = chamber_volume_rate_from_sin_m3_s(s, om, a, ap)
         # volume change and capacitance
         beta = _beta(p, k0t, prm)
         cap = vol / beta
+        if caps.size > 0:
+            caps[i] = cap
         net = dy[r]
         dy[r] = (net / ri - vrate) / cap
         if wj:
@@ -662,7 +689,7 @@ def _piston_forces(
             c = coss[i]
             h0 = clr[i]
             e = eccs[i]
-            v_in = a * om * s
+            v_in = piston_velocity_from_sin_m_s(s, om, a)
             arm = a * s
             f_ax = dpc * (ap + math.pi * rp * h0)
             c_fric = annular_gap_damping_n_s_m(rp, h0, e, lgap, mu)
@@ -1350,27 +1377,3 @@ def _bearing(om: float, nu: float, fr: float, fa: float, prm: np.ndarray) -> flo
         prm[L.EPS_OM],
     )
     return torque
-
-
-@njit(cache=True)
-def chamber_capacitances(t: float, y: np.ndarray, model: CompiledModel, cap: np.ndarray) -> float:
-    """Capacitance ``V / K_e`` of each chamber at state ``y`` into ``cap`` (the law of
-    :func:`_chamber_pressures`), and one piston's peak displacement flow at the shaft speed,
-    ``A_p a |omega|``, as the return value: the two scales of the integrator's flow-referred
-    chamber tolerance (:func:`pumpfdi.prototype.integrate.integrate`). [m3/Pa], [m3/s]"""
-    prm = model.prm
-    n = model.clr.size
-    temp, _ = profile_at(model.pt, model.pv, t, L.C_TEMP)
-    if model.drive == L.DRIVE_TORQUE:
-        om = y[L.OM]
-    else:
-        om, _ = profile_at(model.pt, model.pv, t, L.C_SPEED)
-    k0t = bulk_modulus_at_temperature_pa(temp, prm[L.BETA_L], prm[L.BETA_TC], prm[L.T_REF])
-    ap = prm[L.A_P]
-    a = prm[L.STROKE]
-    step = TWO_PI / n
-    for i in range(n):
-        vol = prm[L.V_DEAD] + ap * a * (1.0 + math.cos(y[L.TH] + step * i))
-        cap[i] = vol / _beta(y[L.P0 + i], k0t, prm)
-    q: float = ap * a * abs(om)
-    return q

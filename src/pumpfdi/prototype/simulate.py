@@ -272,7 +272,7 @@ class SolverSettings:
 
     def flow_tolerances(self, n: int) -> np.ndarray:
         """Relative tolerance, per state, of the flow a chamber's pressure error drives
-        against the pump's mean displacement flow (0 elsewhere). [-]"""
+        against one piston's peak displacement flow ``A_p a |omega|`` (0 elsewhere). [-]"""
         rel = np.zeros(L.n_states(n))
         rel[L.P0 : L.P0 + n] = self.chamber_flow_factor * self.rtol
         return rel

@@ -54,6 +54,7 @@ from pumpfdi.analysis.orders import (
     ripple_rate,
     shaft_angle_rad,
 )
+from pumpfdi.analysis.sensors import white_noise_std
 from pumpfdi.errors import ConfigError
 from pumpfdi.run import Run
 from pumpfdi.signatures.registry import INDICATORS
@@ -381,9 +382,9 @@ def _accumulator(c: _Ctx) -> dict[str, float]:
     x = p[ok]
     width = max(1, int(0.01 * x.size))  # moving mean over 1 % of the window (assumed)
     smooth = np.convolve(x, np.ones(width) / width, mode="valid")
-    # white sensor noise left in the moving mean: sigma^2 / width, sigma from the median
-    # absolute first difference (the slow accumulator pressure barely moves between samples)
-    sigma = float(np.median(np.abs(np.diff(x)))) / (0.6745 * math.sqrt(2.0)) if x.size > 2 else 0.0
+    # white sensor noise left in the moving mean: sigma^2 / width, sigma from the first
+    # differences (the slow accumulator pressure barely moves between samples)
+    sigma = white_noise_std(x) if x.size > 2 else 0.0
     var = float(np.var(smooth)) - sigma**2 / width
     return {
         "p_acc_mean_pa": float(np.mean(x)),

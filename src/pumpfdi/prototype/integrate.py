@@ -37,7 +37,7 @@ from numba import njit
 
 from pumpfdi.prototype import layout as L
 from pumpfdi.prototype.layout import N_OUT, CompiledModel
-from pumpfdi.prototype.rhs import evaluate, evaluate_at
+from pumpfdi.prototype.rhs import evaluate_at
 
 # ROS34PW2 coefficients in the classical form [1] (alpha_ij, gamma_ij, b, b_hat).
 _GAMMA: Final = 4.3586652150845900e-01
@@ -450,7 +450,7 @@ def integrate(
             else:
                 _dense(yprev, fprev, sprev, y, f0, snow, dt, (ts[k_out] - tprev) / dt, yi)
             ys[k_out, :] = yi
-            evaluate(ts[k_out], yi, model, fi, jac, out, False)
+            evaluate_at(ts[k_out], yi, model, fi, jac, out, False, dummy)
             outs[k_out, :] = out
             stats[2] += 1
             k_out += 1
@@ -502,7 +502,7 @@ def integrate(
                         for j in range(st):
                             acc += coef_a[st, j] * u[j, i]
                         yi[i] = acc
-                    evaluate(t + stage_t[st] * hh, yi, model, fi, jac, dummy, False)
+                    evaluate_at(t + stage_t[st] * hh, yi, model, fi, jac, dummy, False, dummy)
                     stats[2] += 1
                     for i in range(ns):
                         acc = fi[i]

@@ -47,6 +47,12 @@ def test_library_sensor_noise_follows_its_sensor_set() -> None:
     )
     assert library_noise_std({"design": {"sensors": "ideal"}}, "p_acc_pa") == 0.0
     assert np.isnan(library_noise_std({}, "p_acc_pa"))  # measured runs: no sensor set
+    # a library simulated with the fleet's transducer on the channel ([sensors] of its design)
+    fleet = {"design": {"sensors": "typical", "sensor_overrides": OLD_ACC}}
+    assert library_noise_std(fleet, "p_acc_pa") == pytest.approx(
+        np.hypot(4e4, 400e5 / 65536.0 / np.sqrt(12.0))
+    )
+    assert library_noise_std(fleet, "p_a_pa") == library_noise_std(TYPICAL, "p_a_pa")
     assert set(indicators_of("p_acc_pa")) == {"p_acc_mean_pa", "p_acc_change_pa", "p_acc_rms_pa"}
 
 
@@ -57,6 +63,9 @@ def test_a_noisier_accumulator_sensor_is_found_and_the_typical_one_is_not() -> N
     assert got / ref == pytest.approx(4.0, rel=0.1) and got / ref > NOISE_RATIO_MAX
     assert noisy_channels(_run(6), TYPICAL) == {}
     assert noisy_channels(_run(5, OLD_ACC), {"design": {"sensors": "ideal"}}) == {}
+    # against a library simulated with that transducer the run is not noisier
+    fleet = {"design": {"sensors": "typical", "sensor_overrides": OLD_ACC}}
+    assert noisy_channels(_run(5, OLD_ACC), fleet) == {}
 
 
 def test_diagnose_leaves_the_noisy_channels_indicators_out_and_says_so(tiny: Any) -> None:

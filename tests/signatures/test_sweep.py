@@ -269,3 +269,53 @@ def test_calibration_faulty_runs_lie_between_the_grid_levels_and_severities(
         SweepDesign(calibration_faulty=-1)
     with pytest.raises(ConfigError, match=r"sweep\.calibration_faulty: needs a severity > 0"):
         SweepDesign(severities=(0.0,), calibration_faulty=3)
+
+
+def test_a_design_sets_single_channels_sensors(tmp_path: Path) -> None:
+    # [sensors]: a fleet's transducer on a channel over the named set. It enters the case keys
+    # (a library simulated with other sensors is another library) and the manifest form; a
+    # design without it keeps its old dictionary and keys
+    toml = tmp_path / "d.toml"
+    toml.write_text(
+        '[sweep]\nfaults = ["fluid_aeration"]\nseverities = [1.0]\nseeds = 1\n'
+        "[sensors.p_acc_pa]\nnoise_std = 4e4\nresolution = 610.35\n",
+        encoding="utf-8",
+    )
+    d = load_design(toml)
+    assert d.sensor_overrides == {"p_acc_pa": {"noise_std": 4e4, "resolution": 610.35}}
+    assert SweepDesign.from_dict(d.to_dict()) == d
+    plain = SweepDesign(faults=d.faults, severities=d.severities, seeds=d.seeds)
+    assert "sensor_overrides" not in plain.to_dict()
+    assert _keys(d)[0] != _keys(plain)[0]
+    other = SweepDesign(faults=d.faults, severities=d.severities, seeds=d.seeds,
+                        sensor_overrides={"p_acc_pa": {"noise_std": 2e4}})  # fmt: skip
+    assert _keys(other)[0] not in (_keys(d)[0], _keys(plain)[0])
+    # bad input: one line naming the file and the key
+    for body, match in (
+        ("[sensors.p_nope_pa]\nnoise_std = 1.0\n", r"d.toml: sensors.p_nope_pa: not a measured"),
+        ("[sensors.p_acc_pa]\nnoise = 1.0\n", r"d.toml: sensors.p_acc_pa.noise: unknown"),
+        ("[sensors.p_acc_pa]\nnoise_std = -1.0\n", r"d.toml: sensors.p_acc_pa: noise_std"),
+        ("[sensors]\np_acc_pa = 3.0\n", r"d.toml: sensors.p_acc_pa: a table"),
+    ):
+        toml.write_text('[sweep]\nfaults = ["fluid_aeration"]\n' + body, encoding="utf-8")
+        with pytest.raises(ConfigError, match=match):
+            load_design(toml)
+
+
+def test_a_case_is_simulated_through_the_designs_sensors() -> None:
+    # the [sensors] table reaches the simulation: the accumulator channel of a case carries
+    # the design's 40 kPa noise instead of the typical 10 kPa (white noise read off the first
+    # differences: within 10 % at 2000 samples)
+    from pumpfdi.analysis.sensors import white_noise_std
+    from pumpfdi.signatures.execute import simulate_case
+
+    case = {"key": "k", "faults": [], "condition": {}, "condition_id": "c0", "seed": 3}
+    noise = {}
+    for over in ({}, {"p_acc_pa": {"noise_std": 4e4}}):
+        d = SweepDesign(profile="constant", faults=("fluid_aeration",), severities=(1.0,),
+                        seeds=(3,), sensor_overrides=over).to_dict()  # fmt: skip
+        _, run = simulate_case({**d, "profile": "constant"}, case)
+        noise[bool(over)] = white_noise_std(run["p_acc_pa"])
+        assert run.meta["sensors"]["specs"]["p_acc_pa"]["noise_std"] == (4e4 if over else 1e4)
+    assert noise[False] == pytest.approx(1e4, rel=0.1)
+    assert noise[True] == pytest.approx(4e4, rel=0.1)

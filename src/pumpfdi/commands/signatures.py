@@ -57,7 +57,9 @@ def add_parser(sub: Any) -> None:
         description="Simulate fault modes x severities x conditions x seeds and store their "
         "indicators. Options override the --design file; a case already in --out is skipped.",
     )
-    b.add_argument("--design", type=Path, help="sweep design TOML ([sweep], [conditions])")
+    b.add_argument(
+        "--design", type=Path, help="sweep design TOML ([sweep], [conditions], [scopes], [sensors])"
+    )
     b.add_argument("--pump", help="built-in set id or .toml file (default eha-mbd7)")
     b.add_argument("--faults", dest="faults_dir", help="fault-definition folder (default faults/)")
     b.add_argument("--fault-ids", type=_names, help="comma-separated fault ids (default: all)")

@@ -1,9 +1,10 @@
 """The Run's sensors against the library's: a channel noisier than the library's sensor.
 
 Every threshold of the diagnosis is set by the library's healthy scatter, which is that of
-the library's sensor set (``design.sensors``, :data:`pumpfdi.analysis.sensors.TYPICAL`). A
-Run logged through a noisier transducer scatters wider in the indicators of that channel and
-would be called faulty for it: a 0-400 bar sensor on the accumulator (40 kPa) against the
+the library's sensor set (``design.sensors``, :data:`pumpfdi.analysis.sensors.TYPICAL`, with
+the design's per-channel ``[sensors]`` table over it). A Run logged through a noisier
+transducer scatters wider in the indicators of that channel and would be called faulty for
+it: a 0-400 bar sensor on the accumulator (40 kPa) against the
 typical 0-100 bar one (10 kPa) gave 19 false alarms in 60 healthy pre-flight runs
 (benchmarks/RESULTS.md, "Charge-side sensors sized to their range"). The white noise of a
 slow channel can be read off the Run itself, so the diagnosis leaves such a channel's
@@ -38,24 +39,26 @@ def library_noise_std(manifest: Mapping[str, Any], channel: str) -> float:
     Parameters
     ----------
     manifest : mapping
-        The library's manifest (its ``design.sensors``: ``typical`` or ``ideal``).
+        The library's manifest (its ``design.sensors``: ``typical`` or ``ideal``, and the
+        design's per-channel ``sensor_overrides``).
     channel : str
         Canonical channel name.
 
     Returns
     -------
     float
-        ``sqrt(noise_std^2 + resolution^2 / 12)`` of the typical sensor; 0 for the ideal set;
-        NaN when the manifest names no sensor set (a library of measured runs). [SI]
+        ``sqrt(noise_std^2 + resolution^2 / 12)`` of the library's sensor on that channel (0
+        for a perfect one); NaN when the manifest names no sensor set (a library of measured
+        runs). [SI]
     """
-    from pumpfdi.analysis.sensors import TYPICAL
+    from pumpfdi.analysis.sensors import sensor_specs
 
-    sensors = (manifest.get("design") or {}).get("sensors")
-    if sensors == "ideal":
-        return 0.0
-    spec = TYPICAL.get(channel) if sensors == "typical" else None
-    if spec is None:
+    design = manifest.get("design") or {}
+    sensors = design.get("sensors")
+    if sensors not in ("typical", "ideal"):
         return math.nan
+    overrides = {k: v for k, v in (design.get("sensor_overrides") or {}).items() if k == channel}
+    spec = sensor_specs([channel], str(sensors), overrides)[channel]
     return math.sqrt(spec.noise_std**2 + spec.resolution**2 / 12.0)
 
 

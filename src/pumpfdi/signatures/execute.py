@@ -127,6 +127,7 @@ def simulate_case(design: dict[str, Any], case: dict[str, Any]) -> tuple[dict[st
         sample_rate_hz=float(design["sample_rate_hz"]),
         seed=int(case["seed"]),
         sensors=str(design["sensors"]),
+        sensor_overrides=design.get("sensor_overrides") or None,
         solver=SolverSettings(rtol=float(design["rtol"])),
         after_simulate=_vibration(int(case["seed"])) if design.get("vibration") else None,
         **kwargs,

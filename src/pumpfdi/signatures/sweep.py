@@ -38,6 +38,10 @@ A design is a TOML file (or the CLI options that build one)::
     [scopes]                       # optional: scope variants of a fault, rotated over cases
     piston_bore_wear = [{piston = 0}, {piston = 3}]
 
+    [sensors.p_acc_pa]             # optional: this fleet's transducer on a channel, over the
+    noise_std = 4e4                # sweep.sensors set (fields of analysis.sensors.SensorSpec,
+    resolution = 610.35            # the channel's SI unit)
+
 ``nominal_seeds`` gives the healthy pump more noise seeds than the faults (a false-alarm
 threshold needs many healthy runs). ``calibration_healthy = N`` adds N healthy runs at
 conditions drawn uniformly inside the grid's box (every condition key with more than one level;
@@ -49,7 +53,10 @@ seeds from :data:`CALIBRATION_FAULTY_SEED0`): half single faults, half pairs, ea
 severity drawn uniformly between the design's smallest severity and 1 and in a scope variant
 drawn from ``[scopes]``: known faults as a diagnosed pump has them, between the grid's
 severities and conditions, on which a novelty threshold can be calibrated.
-``[scopes]`` lists scope variants of a fault (which piston
+``[sensors]`` sets single channels' transducers (noise, resolution, bias, own sample rate)
+over the named set, for a library that must match a fleet's logs: the diagnosis's thresholds
+are its library's healthy scatter, hence its sensors' (docs/diagnosis.md, "The library's
+sensors"). ``[scopes]`` lists scope variants of a fault (which piston
 wears, which valve leaks); case ``j`` of that fault within a condition (counting seeds and
 severities) takes variant ``(condition index + j) % n``, so every variant meets every severity
 across the conditions. ``features`` names per-case feature blocks: functions of the Run and the
@@ -175,6 +182,9 @@ class SweepDesign:
     calibration_faulty : int
         Faulty cases drawn between the grid's levels and severities
         (:func:`calibration_faulty_cases`).
+    sensor_overrides : dict
+        Channel -> fields of :class:`pumpfdi.analysis.sensors.SensorSpec` over the ``sensors``
+        set (the design's ``[sensors]`` table; empty: the set as it is). [SI]
     """
 
     pump: str = "eha-mbd7"
@@ -196,6 +206,7 @@ class SweepDesign:
     features: tuple[str, ...] = ()
     calibration_healthy: int = 0
     calibration_faulty: int = 0
+    sensor_overrides: dict[str, dict[str, float]] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
         for name in ("severities", "pair_severities"):
@@ -237,6 +248,14 @@ class SweepDesign:
             raise ConfigError(f"sweep.rtol: {self.rtol!r} must be in (0, 1)")
         if self.sensors not in ("typical", "ideal"):
             raise ConfigError(f"sweep.sensors: {self.sensors!r} is not 'typical' or 'ideal'")
+        if self.sensor_overrides:
+            from pumpfdi.analysis.sensors import TYPICAL, sensor_specs
+
+            for name in self.sensor_overrides:
+                if name not in TYPICAL:
+                    known = ", ".join(TYPICAL)
+                    raise ConfigError(f"sensors.{name}: not a measured channel (known: {known})")
+            sensor_specs(list(TYPICAL), self.sensors, self.sensor_overrides)  # the fields
         if not self.conditions:
             raise ConfigError("sweep.conditions: at least one condition is required")
         for cond in self.conditions:
@@ -262,6 +281,7 @@ class SweepDesign:
             "features",
             "calibration_healthy",
             "calibration_faulty",
+            "sensor_overrides",
         ):  # absent when unused
             if not d[k]:
                 del d[k]
@@ -280,6 +300,7 @@ class SweepDesign:
         )
         kw["conditions"] = tuple(dict(c) for c in kw.get("conditions", [{}]))
         kw["scopes"] = {k: tuple(dict(x) for x in v) for k, v in kw.get("scopes", {}).items()}
+        kw["sensor_overrides"] = {k: dict(v) for k, v in kw.get("sensor_overrides", {}).items()}
         return cls(**kw)
 
     @property
@@ -395,10 +416,11 @@ def load_design(path: str | Path, **overrides: Any) -> SweepDesign:
         raise ConfigError(f"{p}: cannot read sweep design ({exc.strerror or exc})") from exc
     except tomllib.TOMLDecodeError as exc:
         raise ConfigError(f"{p}: not valid TOML ({exc})") from exc
-    bad = set(data) - {"sweep", "conditions", "scopes"}
+    bad = set(data) - {"sweep", "conditions", "scopes", "sensors"}
     if bad:
         raise ConfigError(
-            f"{where(p, sorted(bad)[0])}: unknown table (use [sweep], [conditions], [scopes])"
+            f"{where(p, sorted(bad)[0])}: unknown table "
+            "(use [sweep], [conditions], [scopes], [sensors])"
         )
     sweep = data.get("sweep", {})
     unknown = set(sweep) - _SWEEP_KEYS
@@ -436,6 +458,11 @@ def load_design(path: str | Path, **overrides: Any) -> SweepDesign:
     if not isinstance(scopes, dict) or not all(isinstance(v, list) for v in scopes.values()):
         raise ConfigError(f"{where(p, 'scopes')}: each entry is a list of scope tables")
     kw["scopes"] = {str(k): tuple(dict(x) for x in v) for k, v in scopes.items()}
+    sensors = data.get("sensors", {})
+    for ch, spec in sensors.items():
+        if not isinstance(spec, dict):
+            raise ConfigError(f"{where(p, 'sensors.' + str(ch))}: a table of sensor fields needed")
+    kw["sensor_overrides"] = {str(k): dict(v) for k, v in sensors.items()}
     kw.update({k: v for k, v in overrides.items() if v is not None})
     try:
         return SweepDesign(**kw)
@@ -716,6 +743,10 @@ def case_key(
         + (["vibration"] if design.vibration else []),
         "code": code_version(),
     }
+    if design.sensor_overrides:  # keys of designs without it are unchanged
+        payload["sensor_overrides"] = {
+            k: dict(sorted(v.items())) for k, v in sorted(design.sensor_overrides.items())
+        }
     if case.scopes:  # keys of designs without scopes or features are unchanged
         payload["scopes"] = [[f, dict(v)] for f, v in case.scopes]
     if features:

@@ -1,4 +1,5 @@
-"""The one place that finds the top-level data folders ``faults/`` and ``signatures/``.
+"""The one place that finds the top-level data folders ``faults/`` and ``signatures/``, and
+the user's cache folder (:func:`cache_dir`).
 
 Search order (STYLE.md section 1: never the working directory):
 
@@ -143,3 +144,16 @@ def signatures_dir(path: str | PathLike[str] | None = None) -> Path | Traversabl
         The folder.
     """
     return data_dir("signatures", path)
+
+
+def cache_dir() -> Path:
+    """The folder of pumpfdi's own caches (the fitted diagnoser, the source digest).
+
+    Returns
+    -------
+    Path
+        ``$PUMPFDI_CACHE_DIR``, else ``~/.cache/pumpfdi`` (not created here).
+    """
+    import os
+
+    return Path(os.environ.get("PUMPFDI_CACHE_DIR") or Path.home() / ".cache" / "pumpfdi")

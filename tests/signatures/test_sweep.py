@@ -319,3 +319,51 @@ def test_a_case_is_simulated_through_the_designs_sensors() -> None:
         assert run.meta["sensors"]["specs"]["p_acc_pa"]["noise_std"] == (4e4 if over else 1e4)
     assert noise[False] == pytest.approx(1e4, rel=0.1)
     assert noise[True] == pytest.approx(4e4, rel=0.1)
+
+
+def test_the_source_digest_follows_code_not_docstrings_or_comments() -> None:
+    # sources_digest hashes code_text: a docstring or comment edit keeps a library current, a
+    # code edit (also inside a string) does not
+    from pumpfdi.signatures.sweep import code_text
+
+    src = (
+        '"""Module doc."""\n\nX = "a # not a comment"  # a comment\n\n\n'
+        "class K:\n"
+        "    '''Class doc, 50 \u00b0C.'''\n\n"
+        "    def f(self, y):\n"
+        '        """Method doc\n        over two lines."""\n'
+        "        return y + 1  # plus one\n"
+    )
+    base = code_text(src)
+    assert "doc" not in base and "# a comment" not in base and "plus one" not in base
+    assert '"a # not a comment"' in base and "return y + 1" in base
+    edits_kept = (
+        src.replace("Module doc.", "Module doc, edited."),
+        src.replace("50 \u00b0C", "60 \u00b0C"),
+        src.replace("over two lines.", "over\n        three lines."),
+        src.replace("# plus one", "# plus one, i.e. the successor"),
+        src.replace("\n\n\nclass", "\nclass"),
+    )
+    assert all(code_text(e) == base for e in edits_kept)
+    edits_seen = (
+        src.replace("y + 1", "y + 2"),
+        src.replace("a # not", "b # not"),
+        src.replace("    def f", "    @staticmethod\n    def f"),
+    )
+    assert all(code_text(e) != base for e in edits_seen)
+
+
+def test_the_shipped_libraries_were_made_by_this_code() -> None:
+    # a change of the code that makes the numbers (prototype, physics, indicators, ...) must
+    # land with a rebuild of the shipped libraries (signatures/README.md), else every
+    # diagnosis notes "library made by other model/indicator sources"
+    import json
+
+    from pumpfdi.resources import signatures_dir
+    from pumpfdi.signatures.sweep import sources_digest
+
+    for name in ("eha-mbd7", "eha-mbd7-diagnosis"):
+        manifest = json.loads((Path(str(signatures_dir())) / name / "manifest.json").read_text())
+        assert manifest["sources_sha256"] == sources_digest(), (
+            f"signatures/{name} was built by other model sources: rebuild it"
+        )

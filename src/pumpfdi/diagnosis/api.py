@@ -199,7 +199,9 @@ def code_digest() -> str:
 
 
 def _cache_dir() -> Path:
-    return Path(os.environ.get("PUMPFDI_CACHE_DIR") or Path.home() / ".cache" / "pumpfdi")
+    from pumpfdi.resources import cache_dir
+
+    return cache_dir()
 
 
 def fitted(library: Library, options: DiagnosisOptions | None = None) -> Diagnoser:

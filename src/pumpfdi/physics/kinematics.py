@@ -249,6 +249,15 @@ def piston_velocity_from_sin_m_s(
     """:func:`piston_velocity_m_s` from the sine of the piston's angle, for a caller that holds
     it (the compiled right-hand side gets the seven sines by one rotation recurrence).
 
+    Parameters
+    ----------
+    sin_angle : float or ndarray
+        Sine of this piston's angle from its outer dead centre. [-]
+    shaft_speed_rad_s : float or ndarray
+        Shaft speed, signed. [rad/s]
+    stroke_amplitude_m : float or ndarray
+        Half the stroke. [m]
+
     Returns
     -------
     float or ndarray
@@ -312,6 +321,17 @@ def chamber_volume_from_cos_m3(
     """:func:`chamber_volume_m3` from the cosine of the piston's angle, for a caller that holds
     it (the compiled right-hand side gets the seven cosines by one rotation recurrence).
 
+    Parameters
+    ----------
+    cos_angle : float or ndarray
+        Cosine of this piston's angle from its outer dead centre. [-]
+    stroke_amplitude_m : float or ndarray
+        Half the stroke. [m]
+    piston_area_m2 : float or ndarray
+        Piston cross-section. [m2]
+    dead_volume_m3 : float or ndarray
+        Volume left at the inner dead centre. [m3]
+
     Returns
     -------
     float or ndarray
@@ -374,6 +394,17 @@ def chamber_volume_rate_from_sin_m3_s(
 ) -> Any:
     """:func:`chamber_volume_rate_m3_s` from the sine of the piston's angle, for a caller that
     holds it (the compiled right-hand side).
+
+    Parameters
+    ----------
+    sin_angle : float or ndarray
+        Sine of this piston's angle from its outer dead centre. [-]
+    shaft_speed_rad_s : float or ndarray
+        Shaft speed, signed. [rad/s]
+    stroke_amplitude_m : float or ndarray
+        Half the stroke. [m]
+    piston_area_m2 : float or ndarray
+        Piston cross-section. [m2]
 
     Returns
     -------

@@ -73,10 +73,12 @@ indicator definitions version): a case whose key is already in a library is skip
 
 from __future__ import annotations
 
+import functools
 import hashlib
 import itertools
 import json
 import math
+import os
 import tomllib
 from collections.abc import Mapping, Sequence
 from dataclasses import asdict, dataclass, field, replace
@@ -678,23 +680,120 @@ _RESULT_SOURCES: Final = (
 )
 
 
+def code_text(source: str) -> str:
+    r"""A Python module's code without its docstrings, comments and blank lines.
+
+    Parameters
+    ----------
+    source : str
+        Module source.
+
+    Returns
+    -------
+    str
+        The source with every docstring (the first string statement of a module, class or
+        function, located by :mod:`ast`) and every comment (:mod:`tokenize`) cut out, trailing
+        blanks stripped and blank lines dropped: what the interpreter runs, in the file's own
+        layout. Editing a docstring or a comment leaves it unchanged; editing code does not.
+
+    Examples
+    --------
+    >>> a = 'def f(x):\n    "Twice x."\n    return 2 * x  # doubled\n'
+    >>> b = 'def f(x):\n    "Twice x. [m]"\n\n    return 2 * x\n'
+    >>> code_text(a) == code_text(b), code_text(a) == code_text(a.replace("2 *", "3 *"))
+    (True, False)
+    """
+    import ast
+    import io
+    import tokenize
+
+    lines = source.splitlines()
+    cut: dict[int, list[tuple[int, int]]] = {}  # line (1-based) -> character spans to drop
+
+    def drop(l0: int, c0: int, l1: int, c1: int) -> None:
+        for ln in range(l0, l1 + 1):
+            a = c0 if ln == l0 else 0
+            b = c1 if ln == l1 else len(lines[ln - 1])
+            cut.setdefault(ln, []).append((a, b))
+
+    def chars(ln: int, byte_col: int) -> int:  # ast columns are UTF-8 byte offsets
+        return len(lines[ln - 1].encode()[:byte_col].decode(errors="ignore"))
+
+    docs = (ast.Module, ast.ClassDef, ast.FunctionDef, ast.AsyncFunctionDef)
+    for node in ast.walk(ast.parse(source)):
+        body = getattr(node, "body", None) if isinstance(node, docs) else None
+        first = body[0] if body else None
+        if (
+            isinstance(first, ast.Expr)
+            and isinstance(first.value, ast.Constant)
+            and isinstance(first.value.value, str)
+            and first.end_lineno is not None
+            and first.end_col_offset is not None
+        ):
+            drop(first.lineno, chars(first.lineno, first.col_offset), first.end_lineno,
+                 chars(first.end_lineno, first.end_col_offset))  # fmt: skip
+    for tok in tokenize.generate_tokens(io.StringIO(source).readline):
+        if tok.type == tokenize.COMMENT:
+            drop(tok.start[0], tok.start[1], tok.end[0], tok.end[1])
+    out = []
+    for ln, text in enumerate(lines, start=1):
+        for a, b in sorted(cut.get(ln, ()), reverse=True):
+            text = text[:a] + text[b:]
+        text = text.rstrip()
+        if text:
+            out.append(text)
+    return "\n".join(out)
+
+
 def sources_digest() -> str:
-    """SHA-256 (16 hex digits) of the source files that make a case's numbers.
+    """SHA-256 (16 hex digits) of the code of the source files that make a case's numbers.
 
     Stored in the library manifest (not in case keys, which follow the version numbers): a
     library whose digest differs from the running code was made by other code, which
-    ``signatures show`` and a resumed build point out.
+    ``signatures show`` and a resumed build point out. The digest is of :func:`code_text`, so
+    a docstring or a comment edited under ``prototype/`` or ``physics/`` leaves a freshly built
+    library current; a code edit does not (before 2026-12-18 it was of the files' bytes, and
+    every docstring fix flagged the shipped libraries).
     """
+    return _sources_digest(tuple(_RESULT_SOURCES))
+
+
+@functools.lru_cache(maxsize=1)
+def _sources_digest(items: tuple[str, ...]) -> str:
+    # parsing the sources takes about 0.7 s: the digest is kept on disk under the files'
+    # sizes and modification times, and recomputed when any of them changes
     root = Path(__file__).resolve().parents[1]
-    h = hashlib.sha256()
-    for item in _RESULT_SOURCES:
+    files = []
+    for item in items:
         path = root / item
-        files = sorted(path.rglob("*.py")) if path.is_dir() else [path]
-        for f in files:
-            if f.is_file():
-                h.update(f.relative_to(root).as_posix().encode())
-                h.update(f.read_bytes())
-    return h.hexdigest()[:16]
+        files += sorted(path.rglob("*.py")) if path.is_dir() else [path]
+    files = [f for f in files if f.is_file()]
+    stamp = hashlib.sha256()
+    for f in files:
+        st = f.stat()
+        stamp.update(f"{f.relative_to(root).as_posix()}:{st.st_size}:{st.st_mtime_ns};".encode())
+    from pumpfdi.resources import cache_dir
+
+    memo = cache_dir() / f"sources-digest-{stamp.hexdigest()[:24]}.txt"
+    try:
+        got = memo.read_text(encoding="ascii").strip()
+        if len(got) == 16:
+            return got
+    except (OSError, UnicodeDecodeError):
+        pass
+    h = hashlib.sha256()
+    for f in files:
+        h.update(f.relative_to(root).as_posix().encode())
+        h.update(code_text(f.read_text(encoding="utf-8")).encode())
+    digest = h.hexdigest()[:16]
+    try:  # best effort (a read-only home): the digest is then recomputed per process
+        memo.parent.mkdir(parents=True, exist_ok=True)
+        tmp = memo.with_suffix(f".{os.getpid()}.tmp")
+        tmp.write_text(digest, encoding="ascii")
+        tmp.replace(memo)
+    except OSError:
+        pass
+    return digest
 
 
 def case_key(

@@ -4,12 +4,11 @@ Every threshold of the diagnosis is set by the library's healthy scatter, which 
 the library's sensor set (``design.sensors``, :data:`pumpfdi.analysis.sensors.TYPICAL`, with
 the design's per-channel ``[sensors]`` table over it). A Run logged through a noisier
 transducer scatters wider in the indicators of that channel and would be called faulty for
-it: a 0-400 bar sensor on the accumulator (40 kPa) against the
-typical 0-100 bar one (10 kPa) gave 19 false alarms in 60 healthy pre-flight runs
-(benchmarks/RESULTS.md, "Charge-side sensors sized to their range"). The white noise of a
-slow channel can be read off the Run itself, so the diagnosis leaves such a channel's
-indicators out, says so, and diagnoses with the rest (the brief's "diagnose with what is
-there").
+it: a 0-400 bar sensor on the accumulator (40 kPa) against the typical 0-100 bar one (10 kPa)
+gave 19 false alarms in 60 healthy pre-flight runs (benchmarks/RESULTS.md, "Charge-side
+sensors sized to their range"). The white noise of a slow channel can be read off the Run
+itself, so the diagnosis leaves such a channel's indicators out, says so, and diagnoses with
+the rest (the brief's "diagnose with what is there").
 """
 
 from __future__ import annotations
@@ -18,7 +17,7 @@ import math
 from collections.abc import Mapping
 from typing import Any, Final
 
-from pumpfdi.analysis.sensors import white_noise_std
+from pumpfdi.analysis.sensors import sensor_specs, white_noise_std
 from pumpfdi.run import Run
 
 #: Channels whose sample-to-sample change is the sensor's noise: slow signals against a
@@ -51,8 +50,6 @@ def library_noise_std(manifest: Mapping[str, Any], channel: str) -> float:
         for a perfect one); NaN when the manifest names no sensor set (a library of measured
         runs). [SI]
     """
-    from pumpfdi.analysis.sensors import sensor_specs
-
     design = manifest.get("design") or {}
     sensors = design.get("sensors")
     if sensors not in ("typical", "ideal"):

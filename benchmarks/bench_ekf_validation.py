@@ -13,7 +13,7 @@ band. Parameters the fault does not drift are summarised by their largest |z|.
 Usage::
 
     nice -n 10 .venv/bin/python benchmarks/bench_ekf_validation.py [--json out.json]
-        [--cases NAME ...] [--quick] [--set 2]
+        [--cases NAME ...] [--quick] [--set 2|3]
 
 ``--quick`` runs the first four cases only (a smoke test). Results of a full run are recorded
 in docs/validation.md ("EKF health estimation") with the command.
@@ -67,6 +67,19 @@ CASES2: dict[str, tuple[list[str], float, int]] = {
     "precharge loss 0.4 @ 60C": (["accumulator_precharge_loss=0.4"], 60.0, 212),
 }
 
+#: A third held-out set (2026-12-18, session 8), made when the drain speed factor began to
+#: follow the estimated clearance: the leakage faults at severities, temperatures, pistons and
+#: seeds of neither set above (the change was developed on set 1's worn-piston cases).
+CASES3: dict[str, tuple[list[str], float, int]] = {
+    "healthy 50C": ([], 50.0, 301),
+    "piston wear, all, 0.6 @ 45C": (["piston_bore_wear_all=0.6"], 45.0, 302),
+    "piston wear, all, 1.0 @ 70C": (["piston_bore_wear_all=1.0"], 70.0, 303),
+    "piston wear, all, 0.4 @ 30C": (["piston_bore_wear_all=0.4"], 30.0, 304),
+    "piston wear, piston 6, 1.0 @ 60C": (["piston_bore_wear[piston=6]=1.0"], 60.0, 305),
+    "plate wear 0.5 @ 75C": (["distribution_plate_wear=0.5"], 75.0, 306),
+    "plate wear 1.0 @ 35C": (["distribution_plate_wear=1.0"], 35.0, 307),
+}
+
 #: fault id -> the parameters it drifts (the ones checked against the criteria).
 TARGETS: dict[str, tuple[str, ...]] = {
     "piston_bore_wear_all": (
@@ -98,7 +111,7 @@ def run_case(name: str) -> dict[str, Any]:
     from pumpfdi.faults import apply_faults, apply_sensor_faults, fault_records, parse_fault_args
     from pumpfdi.prototype import SolverSettings
 
-    args, temp_c, seed = {**CASES, **CASES2}[name]
+    args, temp_c, seed = {**CASES, **CASES2, **CASES3}[name]
     pump0 = pumpfdi.load_pump("eha-mbd7")
     faults = parse_fault_args(args)
     pump = apply_faults(pump0, faults)
@@ -176,9 +189,9 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--json", help="write all records to this file")
     ap.add_argument("--cases", nargs="*", help="case names (default all)")
     ap.add_argument("--quick", action="store_true", help="first four cases only")
-    ap.add_argument("--set", type=int, choices=(1, 2), default=1, help="held-out set")
+    ap.add_argument("--set", type=int, choices=(1, 2, 3), default=1, help="held-out set")
     a = ap.parse_args(argv)
-    names = a.cases or list(CASES if a.set == 1 else CASES2)
+    names = a.cases or list({1: CASES, 2: CASES2, 3: CASES3}[a.set])
     if a.quick:
         names = names[:4]
     records = []

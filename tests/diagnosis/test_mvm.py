@@ -371,3 +371,33 @@ def test_open_loop_fidelity_against_the_prototype(
     for name, e, lim in zip(K.MEASUREMENTS, rms, limit, strict=True):
         assert e < lim, (name, e, lim)
     assert math.isfinite(float(rms.sum()))
+
+
+@pytest.mark.parametrize("wear", ["piston_bore_wear_all=0.8", "distribution_plate_wear=0.8"])
+def test_drain_speed_dependence_follows_the_worn_pumps_gaps(pump: ParameterSet, wear: str) -> None:
+    # the prototype's drain conductance at speed w (prototype.leakage_conductances of the worn
+    # pump itself) against the model's: G_ref x the lands' factor + the gaps' part at the
+    # reference, Gg_nom (C / C_nom)^3, x their excess factor; G_ref and C the worn pump's
+    # equivalents at the reference speed (what the EKF estimates). Within 1 % from standstill
+    # to 1.3x the reference, where the nominal pump's whole-drain factor (the model before
+    # 2026-12-18) is off by more than 5 % for worn pistons
+    from pumpfdi.diagnosis.mvm import piston_couette_m3_rad
+    from pumpfdi.faults import apply_faults, parse_fault_args
+    from pumpfdi.prototype import leakage_conductances
+
+    t_k, w_ref = 313.15, 628.3  # 6000 rpm, the pre-flight steps
+    model = MeanValueModel.for_pump(pump, reference_temp_k=t_k, reference_speed_rad_s=w_ref)
+    worn = apply_faults(pump, parse_fault_args([wear]))
+    g_ref = leakage_conductances(worn, t_k, w_ref, angle_points=720).port_drain_m3_s_pa("a")
+    g_nom_ref = leakage_conductances(pump, t_k, w_ref, angle_points=720).port_drain_m3_s_pa("a")
+    cr = piston_couette_m3_rad(worn) / model.constants[K.K_COU0]
+    worst_old = 0.0
+    for w in (0.0, 200.0, 419.0, 800.0):
+        truth = leakage_conductances(worn, t_k, w, angle_points=720).port_drain_m3_s_pa("a")
+        u = model.inputs(w, t_k)[0]
+        got = g_ref * u[K.U_SA] + model.constants[K.K_GGA] * cr**3 * u[K.U_DA]
+        assert got == pytest.approx(truth, rel=0.01), f"{wear} at {w} rad/s"
+        nominal = leakage_conductances(pump, t_k, w, angle_points=720).port_drain_m3_s_pa("a")
+        worst_old = max(worst_old, abs(g_ref * nominal / g_nom_ref / truth - 1.0))
+    if wear.startswith("piston"):
+        assert worst_old > 0.05  # the whole-drain factor of the nominal pump missed it

@@ -46,9 +46,11 @@ U_OM: Final = 0  # shaft speed [rad/s]
 U_MUR: Final = 1  # viscosity over the viscosity at the reference temperature [-]
 U_RHO: Final = 2  # liquid density at atmospheric pressure [kg/m3]
 U_K0: Final = 3  # liquid bulk modulus at atmospheric pressure, this temperature [Pa]
-U_SA: Final = 4  # drain conductance of port A at this speed over its value at the reference [-]
+U_SA: Final = 4  # port A's land conductance at this speed over its value at the reference [-]
 U_SB: Final = 5  # same for port B [-]
-NU: Final = 6
+U_DA: Final = 6  # port A's piston-gap speed factor minus its land factor (U_SA) [-]
+U_DB: Final = 7  # same for port B [-]
+NU: Final = 8
 
 # ---------------------------------------------------------------- constant slots
 CONSTANT_NAMES: Final[tuple[str, ...]] = (
@@ -87,6 +89,9 @@ CONSTANT_NAMES: Final[tuple[str, ...]] = (
     *(f"torque_map_{d}_{j}_{k}_n_m" for d in ("fwd", "rev") for j in range(6) for k in range(2)),
     "load_weight_a",
     "load_weight_b",
+    "gap_a_ref_m3_s_pa",
+    "gap_b_ref_m3_s_pa",
+    "couette_ref_m3_rad",
 )
 K_D: Final = 0
 K_NP: Final = 1
@@ -124,6 +129,9 @@ K_TM: Final = 32
 TM_SPEEDS: Final = 6  # torque map speed nodes 0, 1/4, ..., 5/4 of torque_map_speed_rad_s
 K_LWA: Final = K_TM + 4 * TM_SPEEDS
 K_LWB: Final = K_LWA + 1
+K_GGA: Final = K_LWB + 1  # nominal pump's piston-gap conductance of port A's drain at the reference
+K_GGB: Final = K_LWB + 2
+K_COU0: Final = K_LWB + 3  # nominal pump's Couette coefficient
 NC: Final = len(CONSTANT_NAMES)
 
 LOAD_ORIFICE: Final = 0
@@ -343,12 +351,22 @@ def evaluate(
     dppb[K_COU] += om * fbc
 
     # ------------------------------------------------ leakage (health parameters)
-    ga = x[G_AD] * u[U_SA] / mur
+    # drain conductance at this speed: the reference value G times the lands' speed factor,
+    # plus the piston gaps' part Gg times their factor's excess over the lands' (the gaps'
+    # eccentricity grows with speed, physics.gaps). Gg follows the estimated clearance through
+    # the Couette coefficient C ~ sum h0: Gg = Gg_nom (C / C_nom)^3 (each gap ~ h0^3; exact for
+    # uniform wear, assumed for one worn piston). Before 2026-12-18 the factor was the nominal
+    # pump's whole drain, which put a worn pump's speed-dependent gap leakage into the Couette
+    # term on the +-6000 rpm pre-flight steps (docs/validation.md, "Re-measured 2026-12-18").
+    cr = x[K_COU] / c[K_COU0]
+    gg_a = c[K_GGA] * cr * cr * cr
+    ga = (x[G_AD] * u[U_SA] + gg_a * u[U_DA]) / mur
     q = ga * (pa - pc)
     g[:] = 0.0
     g[PA] = ga
     g[PC] = -ga
     g[G_AD] = u[U_SA] / mur * (pa - pc)
+    g[K_COU] = 3.0 * c[K_GGA] * cr * cr / c[K_COU0] * u[U_DA] / mur * (pa - pc)
     _book(nn, dn, PA, PC, q, g, r_a, dr_a, r_c, dr_c)
     fac = 0.5 * (r_a + r_c)
     ppa -= q * fac
@@ -356,12 +374,14 @@ def evaluate(
         dppa[j] -= g[j] * fac
     dppa[PA] -= 0.5 * q * dr_a
     dppa[PC] -= 0.5 * q * dr_c
-    gb_ = x[G_BD] * u[U_SB] / mur
+    gg_b = c[K_GGB] * cr * cr * cr
+    gb_ = (x[G_BD] * u[U_SB] + gg_b * u[U_DB]) / mur
     q = gb_ * (pb - pc)
     g[:] = 0.0
     g[PB] = gb_
     g[PC] = -gb_
     g[G_BD] = u[U_SB] / mur * (pb - pc)
+    g[K_COU] = 3.0 * c[K_GGB] * cr * cr / c[K_COU0] * u[U_DB] / mur * (pb - pc)
     _book(nn, dn, PB, PC, q, g, r_b, dr_b, r_c, dr_c)
     for j in range(NX):
         dppb[j] += g[j] * fbc

@@ -62,6 +62,7 @@ from pumpfdi.physics.fluid import density_kg_m3, walther_kinematic_viscosity_m2_
 from pumpfdi.physics.kinematics import chamber_volume_m3
 from pumpfdi.physics.orifices import kidney_slot_area_m2
 from pumpfdi.prototype import leakage_conductances
+from pumpfdi.prototype.conductances import LeakageConductances
 from pumpfdi.prototype.layout import pidx
 from pumpfdi.prototype.model import ModelArrays, ModelOptions, build_arrays
 
@@ -453,6 +454,7 @@ def model_constants(
     load: str,
     calibration: ChamberCalibration,
     options: ModelOptions | None = None,
+    gap_ref_m3_s_pa: tuple[float, float] = (0.0, 0.0),
 ) -> Array:
     """The known design of pump and circuit as the MVM's constant vector.
 
@@ -466,6 +468,9 @@ def model_constants(
         Hydraulic torque map (:func:`chamber_calibration`).
     options : ModelOptions or None
         Prototype modelling choices (wall compliance, discharge coefficient, ...).
+    gap_ref_m3_s_pa : tuple of float
+        The nominal pump's piston-gap part of the port A and B drain conductances at the
+        model's reference temperature and speed (:meth:`MeanValueModel.for_pump`). [m3/(s Pa)]
 
     Returns
     -------
@@ -525,6 +530,9 @@ def model_constants(
                 values[f"torque_map_{d}_{j}_{k}_n_m"] = float(tm[i, j, k])
     values["load_weight_a"] = sg.load_weight_a
     values["load_weight_b"] = sg.load_weight_b
+    values["gap_a_ref_m3_s_pa"] = float(gap_ref_m3_s_pa[0])
+    values["gap_b_ref_m3_s_pa"] = float(gap_ref_m3_s_pa[1])
+    values["couette_ref_m3_rad"] = piston_couette_m3_rad(pump, options)
     c = np.array([float(values[name]) for name in K.CONSTANT_NAMES], dtype=np.float64)
     if not np.all(np.isfinite(c)):
         bad = [k for k, v in zip(K.CONSTANT_NAMES, c, strict=True) if not math.isfinite(v)]
@@ -538,8 +546,10 @@ class MeanValueModel:
 
     Build it with :meth:`for_pump`. Health parameters that are conductances and the viscous
     friction are stated at ``reference_temp_k`` and ``reference_speed_rad_s``; the model scales
-    them with the viscosity ratio and the nominal speed dependence of the drain paths
-    (``pumpfdi.prototype.leakage_conductances``) at other conditions.
+    them with the viscosity ratio and the speed dependence of the drain paths at other
+    conditions: the plate lands' and the piston gaps' factors separately
+    (``pumpfdi.prototype.leakage_conductances`` of the nominal pump), the gaps' share following
+    the estimated clearance (``_mvm_kernel``, leakage block).
 
     Attributes
     ----------
@@ -556,7 +566,13 @@ class MeanValueModel:
     speed_grid_rad_s : ndarray
         Speeds of the tabulated drain-conductance speed factors. [rad/s]
     drain_factor_a, drain_factor_b : ndarray
-        Nominal ``G(w) / G(w_ref)`` of the drain paths of port A / B on the grid. [-]
+        ``G_land(w) / G_land(w_ref)`` of the plate-land drain paths of port A / B on the grid
+        (nominal pump). [-]
+    gap_excess_a, gap_excess_b : ndarray
+        ``G_gap(w) / G_gap(w_ref)`` of the piston gaps' drain of port A / B minus the land
+        factor, on the grid (nominal pump): the drain at speed ``w`` is ``G_ref
+        drain_factor + G_gap,ref gap_excess``, ``G_gap,ref`` following the estimated
+        clearance (``_mvm_kernel``). [-]
     calibration : ChamberCalibration
         The chamber-model hydraulic torque map.
     """
@@ -569,6 +585,8 @@ class MeanValueModel:
     speed_grid_rad_s: Array
     drain_factor_a: Array
     drain_factor_b: Array
+    gap_excess_a: Array
+    gap_excess_b: Array
     calibration: ChamberCalibration
     _frozen: npt.NDArray[np.bool_] = field(repr=False, default_factory=lambda: np.zeros(4, bool))
 
@@ -619,23 +637,26 @@ class MeanValueModel:
             charge_pa=pump.circuit.charge_pressure_pa if charge_pa is None else charge_pa,
             options=options,
         )
-        c = model_constants(pump, load, cal, options)
         top = max_speed_rad_s or pump.shaft.max_speed_rad_s
         top = max(float(top), abs(reference_speed_rad_s), 1.0)
         grid = np.linspace(0.0, top * 1.05, 8)
-        ga = []
-        gb = []
-        for w in grid:
-            lc = leakage_conductances(
-                pump, reference_temp_k, float(w), options=options, angle_points=720
+        # each port's drain split into the piston gaps (their eccentricity grows with speed)
+        # and the plate lands, on the speed grid and at the reference
+        parts = [
+            _drain_parts(
+                leakage_conductances(pump, reference_temp_k, w, options=options, angle_points=720)
             )
-            ga.append(lc.port_drain_m3_s_pa("a"))
-            gb.append(lc.port_drain_m3_s_pa("b"))
-        ref = leakage_conductances(
-            pump, reference_temp_k, abs(reference_speed_rad_s), options=options, angle_points=720
-        )
-        fa = np.asarray(ga) / ref.port_drain_m3_s_pa("a")
-        fb = np.asarray(gb) / ref.port_drain_m3_s_pa("b")
+            for w in (*(float(v) for v in grid), abs(reference_speed_rad_s))
+        ]
+        tab = np.asarray(parts[:-1])  # (speed, [gap a, land a, gap b, land b])
+        ref = np.asarray(parts[-1])
+        c = model_constants(pump, load, cal, options, (float(ref[0]), float(ref[2])))
+        land_a = tab[:, 1] / ref[1]
+        land_b = tab[:, 3] / ref[3]
+        fa = land_a  # lands' factor; the gaps' excess over it:
+        fb = land_b
+        da = tab[:, 0] / ref[0] - land_a
+        db = tab[:, 2] / ref[2] - land_b
         frozen = np.array([load == "ports", load == "ports", False, load == "ports"])
         return cls(
             load=load,
@@ -646,6 +667,8 @@ class MeanValueModel:
             speed_grid_rad_s=_readonly(grid),
             drain_factor_a=_readonly(fa),
             drain_factor_b=_readonly(fb),
+            gap_excess_a=_readonly(da),
+            gap_excess_b=_readonly(db),
             calibration=cal,
             _frozen=frozen,
         )
@@ -683,6 +706,8 @@ class MeanValueModel:
         aw = np.abs(w)
         u[:, K.U_SA] = np.interp(aw, self.speed_grid_rad_s, self.drain_factor_a)
         u[:, K.U_SB] = np.interp(aw, self.speed_grid_rad_s, self.drain_factor_b)
+        u[:, K.U_DA] = np.interp(aw, self.speed_grid_rad_s, self.gap_excess_a)
+        u[:, K.U_DB] = np.interp(aw, self.speed_grid_rad_s, self.gap_excess_b)
         return u
 
     def rhs(self, x: npt.ArrayLike, u: npt.ArrayLike) -> tuple[Array, Array]:
@@ -824,6 +849,18 @@ def _readonly(a: Array) -> Array:
     b = np.array(a, dtype=np.float64, copy=True)
     b.setflags(write=False)
     return b
+
+
+def _drain_parts(lc: LeakageConductances) -> tuple[float, float, float, float]:
+    """``(gap A, land A, gap B, land B)``: each port's revolution-mean drain conductance split
+    into the pistons' gaps and the plate lands (``LeakageConductances.port_drain_m3_s_pa``).
+    [m3/(s Pa)]"""
+    out = []
+    for port in ("a", "b"):
+        frac = lc.port_a_fraction if port == "a" else lc.port_b_fraction
+        gap = float(np.dot(frac, lc.piston_gap_m3_s_pa))
+        out += [gap, lc.port_drain_m3_s_pa(port) - gap]
+    return out[0], out[1], out[2], out[3]
 
 
 def piston_couette_m3_rad(pump: ParameterSet, options: ModelOptions | None = None) -> float:

@@ -651,12 +651,10 @@ class MeanValueModel:
         tab = np.asarray(parts[:-1])  # (speed, [gap a, land a, gap b, land b])
         ref = np.asarray(parts[-1])
         c = model_constants(pump, load, cal, options, (float(ref[0]), float(ref[2])))
-        land_a = tab[:, 1] / ref[1]
+        land_a = tab[:, 1] / ref[1]  # the lands' speed factor, and the gaps' excess over it
         land_b = tab[:, 3] / ref[3]
-        fa = land_a  # lands' factor; the gaps' excess over it:
-        fb = land_b
-        da = tab[:, 0] / ref[0] - land_a
-        db = tab[:, 2] / ref[2] - land_b
+        excess_a = tab[:, 0] / ref[0] - land_a
+        excess_b = tab[:, 2] / ref[2] - land_b
         frozen = np.array([load == "ports", load == "ports", False, load == "ports"])
         return cls(
             load=load,
@@ -665,10 +663,10 @@ class MeanValueModel:
             reference_temp_k=float(reference_temp_k),
             reference_speed_rad_s=float(reference_speed_rad_s),
             speed_grid_rad_s=_readonly(grid),
-            drain_factor_a=_readonly(fa),
-            drain_factor_b=_readonly(fb),
-            gap_excess_a=_readonly(da),
-            gap_excess_b=_readonly(db),
+            drain_factor_a=_readonly(land_a),
+            drain_factor_b=_readonly(land_b),
+            gap_excess_a=_readonly(excess_a),
+            gap_excess_b=_readonly(excess_b),
             calibration=cal,
             _frozen=frozen,
         )

@@ -774,11 +774,12 @@ def _sources_digest(items: tuple[str, ...]) -> str:
         stamp.update(f"{f.relative_to(root).as_posix()}:{st.st_size}:{st.st_mtime_ns};".encode())
     from pumpfdi.resources import cache_dir
 
-    memo = cache_dir() / f"sources-digest-{stamp.hexdigest()[:24]}.txt"
+    memo = cache_dir() / "sources-digest.txt"  # "<stamp> <digest>" of the last computation
+    key = stamp.hexdigest()[:24]
     try:
-        got = memo.read_text(encoding="ascii").strip()
-        if len(got) == 16:
-            return got
+        got = memo.read_text(encoding="ascii").split()
+        if len(got) == 2 and got[0] == key and len(got[1]) == 16:
+            return got[1]
     except (OSError, UnicodeDecodeError):
         pass
     h = hashlib.sha256()
@@ -789,7 +790,7 @@ def _sources_digest(items: tuple[str, ...]) -> str:
     try:  # best effort (a read-only home): the digest is then recomputed per process
         memo.parent.mkdir(parents=True, exist_ok=True)
         tmp = memo.with_suffix(f".{os.getpid()}.tmp")
-        tmp.write_text(digest, encoding="ascii")
+        tmp.write_text(f"{key} {digest}", encoding="ascii")
         tmp.replace(memo)
     except OSError:
         pass
